@@ -26,6 +26,10 @@ Result<Asset> load(const std::filesystem::path& path, ImportReport* report = nul
 // glTF 2.0 through tinygltf: skins, node hierarchy above the skeleton, meshes, morph targets,
 // T/R/S and weight animation with STEP/LINEAR/CUBICSPLINE, several clips per file.
 Result<Asset> load_gltf(const std::filesystem::path& path, ImportReport* report = nullptr);
+// Same from memory: a .glb, or .gltf JSON whose buffers are embedded (data URIs); external
+// buffer URIs are resolved against base_dir when it is not empty, refused otherwise.
+Result<Asset> parse_gltf(std::span<const std::uint8_t> bytes, const std::string& name,
+                         const std::filesystem::path& base_dir = {}, ImportReport* report = nullptr);
 
 // DirectX .x (text/binary/compressed), BVH, FBX, Collada and other formats through Assimp.
 Result<Asset> load_assimp(const std::filesystem::path& path, ImportReport* report = nullptr);
