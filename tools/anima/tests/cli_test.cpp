@@ -1,0 +1,163 @@
+// End-to-end tests of the anima tool: exit codes, error messages and JSON output, run as a user
+// would run it. Bad input must give exit 1 and "anima: FILE: ..." on stderr, never a crash.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include <nlohmann/json.hpp>
+
+#include "anima/core/file.h"
+#include "anima/core/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToolRun {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+ToolRun run_anima(const std::string& args) {
+  static int counter = 0;
+  const fs::path err_path = fs::temp_directory_path() / ("anima_cli_err_" + std::to_string(::getpid()) + "_" +
+                                                         std::to_string(counter++));
+  const std::string cmd = quote(ANIMA_TOOL_PATH) + " " + args + " 2>" + quote(err_path.string());
+  ToolRun r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::ifstream e(err_path);
+  r.err.assign(std::istreambuf_iterator<char>(e), {});
+  fs::remove(err_path);
+  return r;
+}
+
+// A failure is exit 1 with a message naming the file, and no sanitizer or crash output.
+void expect_clean_failure(const ToolRun& r, const std::string& file) {
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("anima: "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(fs::path(file).filename().string()), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("Sanitizer"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("runtime error"), std::string::npos) << r.err;
+}
+
+TEST(Cli, EveryVerbHasHelp) {
+  for (const char* verb : {"info", "pose", "convert", "render", "demo"}) {
+    const ToolRun r = run_anima(std::string(verb) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << verb;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
+    EXPECT_NE(r.out.find("Examples"), std::string::npos) << verb << " help should show examples";
+  }
+  EXPECT_EQ(run_anima("--help").exit_code, 0);
+}
+
+TEST(Cli, UsageErrorsExitNonZero) {
+  EXPECT_NE(run_anima("").exit_code, 0);
+  EXPECT_NE(run_anima("frobnicate").exit_code, 0);
+  EXPECT_NE(run_anima("info").exit_code, 0);
+}
+
+TEST(Cli, MissingFileIsAClearError) {
+  expect_clean_failure(run_anima("info /nonexistent/dir/missing.gltf"), "missing.gltf");
+}
+
+TEST(Cli, InvalidAssetsFailCleanly) {
+  auto dir = anima::test::assets_dir();
+  if (!dir) GTEST_SKIP() << "sample assets not found (ANIMA_ASSETS_DIR)";
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(*dir / "gltf" / "invalid"))
+    if (e.path().extension() == ".gltf") files.push_back(e.path());
+  files.push_back(*dir / "x" / "empty.x");
+  ASSERT_GE(files.size(), 9u);
+  for (const fs::path& f : files) {
+    SCOPED_TRACE(f.string());
+    expect_clean_failure(run_anima("info " + quote(f.string())), f.string());
+  }
+}
+
+TEST(Cli, InfoJsonCountsCesiumMan) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const ToolRun r = run_anima("info --json " + quote(path.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["skeleton"]["joint_count"], 19);
+  ASSERT_EQ(j["clips"].size(), 1u);
+  EXPECT_NEAR(j["clips"][0]["duration_s"].get<double>(), 2.0, 1e-3);
+  ASSERT_EQ(j["meshes"].size(), 1u);
+  EXPECT_GT(j["meshes"][0]["vertices"].get<int>(), 3000);
+}
+
+TEST(Cli, PoseJsonMatchesRestPoseAndIsUnitQuaternions) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/RiggedSimple.gltf");
+  const ToolRun r = run_anima("pose " + quote(path.string()) + " --time 0.5 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["joints"].size(), 2u);
+  for (const auto& joint : j["joints"]) {
+    const auto& q = joint["rotation"];
+    double len2 = 0;
+    for (int i = 0; i < 4; ++i) len2 += q[i].get<double>() * q[i].get<double>();
+    EXPECT_NEAR(len2, 1.0, 1e-5);
+  }
+  EXPECT_EQ(j["joints"][1]["parent"], 0);
+  // Pose at a different time must differ (the clip animates the second joint).
+  const auto j2 = nlohmann::json::parse(run_anima("pose " + quote(path.string()) + " --time 1.0 --json").out);
+  EXPECT_NE(j["joints"][1]["rotation"], j2["joints"][1]["rotation"]);
+  expect_clean_failure(run_anima("pose " + quote(path.string()) + " --clip nosuchclip --time 0"), "RiggedSimple.gltf");
+}
+
+TEST(Cli, ConvertToAnimaRoundTripsAndCorruptionIsRejected) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const fs::path out = tmp / "cesium.anima";
+  const ToolRun conv = run_anima("convert " + quote(path.string()) + " " + quote(out.string()));
+  ASSERT_EQ(conv.exit_code, 0) << conv.err;
+  const ToolRun a = run_anima("pose " + quote(path.string()) + " --time 0.7 --json");
+  const ToolRun b = run_anima("pose " + quote(out.string()) + " --time 0.7 --json");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto ja = nlohmann::json::parse(a.out)["joints"], jb = nlohmann::json::parse(b.out)["joints"];
+  ASSERT_EQ(ja.size(), jb.size());
+  for (std::size_t i = 0; i < ja.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_NEAR(ja[i]["translation"][k].get<double>(), jb[i]["translation"][k].get<double>(), 1e-6);
+
+  // Random byte flips of the .anima file: each must be rejected with exit 1.
+  auto bytes = anima::read_file(out);
+  ASSERT_TRUE(bytes.has_value());
+  std::mt19937 rng(1234);
+  for (int trial = 0; trial < 12; ++trial) {
+    auto corrupt = *bytes;
+    const std::size_t at = std::uniform_int_distribution<std::size_t>(0, corrupt.size() - 1)(rng);
+    corrupt[at] ^= static_cast<std::uint8_t>(1u << (trial % 8));
+    const fs::path bad = tmp / ("flip" + std::to_string(trial) + ".anima");
+    ASSERT_TRUE(anima::write_file_atomic(bad, corrupt).has_value());
+    SCOPED_TRACE("flip at byte " + std::to_string(at));
+    expect_clean_failure(run_anima("info " + quote(bad.string())), bad.string());
+  }
+  // A failed convert writes nothing.
+  const fs::path never = tmp / "never.glb";
+  expect_clean_failure(run_anima("convert /nonexistent/x.gltf " + quote(never.string())), "x.gltf");
+  EXPECT_FALSE(fs::exists(never));
+  fs::remove_all(tmp);
+}
+
+}  // namespace

@@ -1,0 +1,77 @@
+// anima pose FILE [--clip NAME|INDEX] --time T [--json]: world-space transform of every joint.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "verbs.h"
+
+namespace anima::tool {
+
+void add_pose_verb(CLI::App& app) {
+  struct Options {
+    std::string file, clip;
+    float time_s = 0.0f;
+    bool json = false, rest = false;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* verb = app.add_subcommand("pose", "World-space transform of every joint at a time of a clip");
+  verb->footer(
+      "Transforms include every node transform above the skeleton. Rotation is a quaternion [x,y,z,w].\n"
+      "Examples:\n  anima pose CesiumMan.gltf --time 0.5\n  anima pose 01_01.bvh --time 3 --json\n"
+      "  anima pose skeleton.fbx --rest --json");
+  verb->add_option("file", opt->file, "Asset file")->required();
+  verb->add_option("--clip", opt->clip, "Clip name or index (default: the first clip)");
+  auto* time = verb->add_option("--time", opt->time_s, "Time in seconds (clamped to the clip)");
+  auto* rest = verb->add_flag("--rest", opt->rest, "Use the skeleton's rest pose instead of a clip");
+  time->excludes(rest);
+  verb->add_flag("--json", opt->json, "Print JSON");
+  add_verb(app, verb, [opt, time, rest]() -> int {
+    if (!opt->rest && time->count() == 0)
+      return report_error(make_error("pose needs --time T (or --rest)"));
+    if (!std::isfinite(opt->time_s)) return report_error(make_error("--time must be a finite number"));
+    auto asset = load_asset(opt->file);
+    if (!asset) return report_error(asset.error());
+    const Skeleton& skel = asset->skeleton;
+    std::vector<Transform> local(skel.rest_pose().begin(), skel.rest_pose().end());
+    std::string clip_name;
+    if (!opt->rest) {
+      auto ci = select_clip(*asset, opt->clip);
+      if (!ci) return report_error(ci.error());
+      const Clip& clip = asset->clips[*ci];
+      clip_name = clip.name;
+      if (auto s = clip::sample(clip, skel, opt->time_s, local); !s) return report_error(s.error().in_file(opt->file));
+    }
+    std::vector<mat4> model(skel.joint_count());
+    if (auto s = skeleton::local_to_model(skel, local, model); !s) return report_error(s.error());
+    if (opt->json) {
+      nlohmann::json joints = nlohmann::json::array();
+      for (std::size_t j = 0; j < skel.joint_count(); ++j) {
+        const Transform t = decompose(model[j]);
+        joints.push_back({{"name", skel.name(j)},
+                          {"parent", skel.parent(j)},
+                          {"translation", {t.translation.x, t.translation.y, t.translation.z}},
+                          {"rotation", {t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w}},
+                          {"scale", {t.scale.x, t.scale.y, t.scale.z}}});
+      }
+      nlohmann::json out{{"file", opt->file}, {"joints", joints}};
+      if (!opt->rest) {
+        out["clip"] = clip_name;
+        out["time_s"] = opt->time_s;
+      }
+      std::cout << out.dump(2) << "\n";
+      return 0;
+    }
+    std::printf("%-32s %-34s %-44s %s\n", "joint", "translation", "rotation (x y z w)", "scale");
+    for (std::size_t j = 0; j < skel.joint_count(); ++j) {
+      const Transform t = decompose(model[j]);
+      std::printf("%-32s %10.5f %10.5f %10.5f  %9.6f %9.6f %9.6f %9.6f  %.4f %.4f %.4f\n", skel.name(j).c_str(),
+                  t.translation.x, t.translation.y, t.translation.z, t.rotation.x, t.rotation.y, t.rotation.z,
+                  t.rotation.w, t.scale.x, t.scale.y, t.scale.z);
+    }
+    return 0;
+  });
+}
+
+}  // namespace anima::tool
