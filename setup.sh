@@ -8,7 +8,7 @@ cd "$(dirname "$0")"
 
 PACKAGES=(
   build-essential cmake pkg-config ninja-build ccache git
-  libassimp-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
+  libassimp-dev zlib1g-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
   libepoxy-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0 libglfw3-dev libimgui-dev
   libbullet-dev libsndfile1-dev libtbb-dev libmeshoptimizer-dev libcli11-dev librecast-dev
   libgtest-dev libgmock-dev libbenchmark-dev

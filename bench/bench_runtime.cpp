@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 
 #include "anima/io/io.h"
 #include "anima/procedural/humanoid.h"

@@ -1,25 +1,25 @@
 #include "anima/core/checksum.h"
 
-#include <array>
+#include <limits>
+
+#include <zlib.h>
 
 namespace anima {
-namespace {
-constexpr std::array<std::uint32_t, 256> make_table() {
-  std::array<std::uint32_t, 256> t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
-}
-constexpr auto kTable = make_table();
-}  // namespace
 
+// zlib's CRC-32 (slice-by-N, several GB/s) rather than a bytewise table: it dominates .anima
+// load time otherwise. zlib takes uInt lengths, so feed it in chunks.
 std::uint32_t crc32(std::span<const std::uint8_t> bytes, std::uint32_t seed) {
-  std::uint32_t c = ~seed;
-  for (std::uint8_t b : bytes) c = kTable[(c ^ b) & 0xFFu] ^ (c >> 8);
-  return ~c;
+  uLong c = seed;
+  const std::uint8_t* p = bytes.data();
+  std::size_t left = bytes.size();
+  constexpr std::size_t kChunk = std::numeric_limits<uInt>::max() / 2;
+  while (left > 0) {
+    const std::size_t n = left < kChunk ? left : kChunk;
+    c = ::crc32(c, p, static_cast<uInt>(n));
+    p += n;
+    left -= n;
+  }
+  return static_cast<std::uint32_t>(c);
 }
 
 }  // namespace anima

@@ -31,6 +31,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <system_error>
 #include <unordered_map>
@@ -60,6 +61,17 @@
 #include "anima/core/file.h"
 #include "anima/io/io.h"
 #include "assimp_xcheck.h"
+
+// Debian's Assimp is built with its internal assertions enabled, and a failed one aborts the
+// process (e.g. XFileParser on a truncated binary .x). Replacing the library's handler with one
+// that throws turns those into errors: Assimp's ReadFile catches the exception and returns null
+// with the message, so a bad file can never take the caller down.
+namespace Assimp {
+void aiAssertViolation(const char* failed, const char* file, int line) {
+  throw std::runtime_error(std::string("Assimp internal check failed: ") + failed + " (" +
+                           std::filesystem::path(file).filename().string() + ":" + std::to_string(line) + ")");
+}
+}  // namespace Assimp
 
 namespace anima::io {
 

@@ -53,14 +53,14 @@ int main(int argc, char** argv) {
   anima::tool::add_info_verb(app);
   anima::tool::add_pose_verb(app);
   anima::tool::add_convert_verb(app);
-#ifdef ANIMA_HAVE_RENDER_VERBS
   anima::tool::add_render_verb(app);
   anima::tool::add_demo_verb(app);
-#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version print and succeed; every usage error is exit code 2.
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
   }
   for (auto& [verb, run] : anima::tool::registry())
     if (verb->parsed()) return run();

@@ -1,0 +1,116 @@
+#include "anima/render/demo.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <system_error>
+#include <vector>
+
+#include "anima/core/progress.h"
+#include "anima/render/camera.h"
+#include "anima/render/context.h"
+#include "anima/render/image.h"
+#include "anima/render/locomotion.h"
+#include "anima/render/renderer.h"
+#include "anima/render/video.h"
+
+namespace anima::render {
+
+Result<DemoOutputs> render_demo(const Asset& asset, const DemoSettings& settings) {
+  if (settings.width < 16 || settings.height < 16 || settings.width > 4096 || settings.height > 4096)
+    return make_error("demo size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
+                      " is out of range (16..4096)");
+  if (!(settings.seconds >= 0.5f && settings.seconds <= 120.0f)) {
+    char text[64];
+    std::snprintf(text, sizeof text, "demo length %g s is out of range (0.5..120)", static_cast<double>(settings.seconds));
+    return make_error(text);
+  }
+  if (settings.fps < 1 || settings.fps > 120) return make_error("demo fps must be 1..120");
+  if (settings.sheet_frames < 1 || settings.sheet_frames > 100) return make_error("sheet frames must be 1..100");
+  const int walk = asset.find_clip("walk");
+  const int run = asset.find_clip("run");
+  if (walk < 0 || run < 0)
+    return make_error(std::string("the demo character has no '") + (walk < 0 ? "walk" : "run") + "' clip", {},
+                      asset.source);
+  ANIMA_CHECK(asset.validate());
+
+  std::error_code ec;
+  std::filesystem::create_directories(settings.out_dir, ec);
+  if (ec) return make_error("cannot create the output folder: " + ec.message(), {}, settings.out_dir.string());
+
+  DemoOutputs outputs;
+  outputs.frames = std::max(1, static_cast<int>(std::lround(settings.seconds * static_cast<float>(settings.fps))));
+  outputs.sheet = settings.out_dir / "demo.png";
+  if (settings.video) outputs.video = settings.out_dir / "demo.mp4";
+  const int frames = outputs.frames;
+  const float dt = 1.0f / static_cast<float>(settings.fps);
+  // Walk for the first half, crossfade into the run around the middle.
+  const float fade_start = 0.5f * settings.seconds - 0.5f * settings.crossfade_s;
+  auto run_weight = [&](float t) {
+    if (settings.crossfade_s <= 0.0f) return t >= fade_start ? 1.0f : 0.0f;
+    const float x = std::clamp((t - fade_start) / settings.crossfade_s, 0.0f, 1.0f);
+    return x * x * (3.0f - 2.0f * x);
+  };
+
+  // Pass 1: poses and bounds of every frame, so the camera can follow with a centred average.
+  const std::size_t joints = asset.skeleton.joint_count();
+  ANIMA_TRY(LocomotionMixer mixer, LocomotionMixer::create(asset.skeleton, asset.clips[static_cast<std::size_t>(walk)],
+                                                           asset.clips[static_cast<std::size_t>(run)], 0));
+  const vec3 start = mixer.root_offset();
+  std::vector<Transform> local(joints);
+  std::vector<mat4> models(joints * static_cast<std::size_t>(frames));
+  std::vector<Bounds> bounds(static_cast<std::size_t>(frames));
+  for (int f = 0; f < frames; ++f) {
+    const float t = static_cast<float>(f) * dt;
+    if (f > 0) mixer.advance(dt, run_weight(t));
+    else mixer.advance(0.0f, run_weight(t));
+    ANIMA_CHECK(mixer.pose(local));
+    std::span<mat4> model(models.data() + static_cast<std::size_t>(f) * joints, joints);
+    ANIMA_CHECK(skeleton::local_to_model(asset.skeleton, local, model));
+    ANIMA_TRY(bounds[static_cast<std::size_t>(f)], posed_bounds(asset, model));
+  }
+  outputs.distance_m = glm::length(mixer.root_offset() - start);
+  const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
+  const std::vector<Camera> cameras = follow_cameras(bounds, aspect, settings.fps);
+
+  // Pass 2: render.
+  ANIMA_TRY(auto context, HeadlessContext::create());
+  RenderOptions options;
+  options.width = settings.width;
+  options.height = settings.height;
+  ANIMA_TRY(auto renderer, SceneRenderer::create(*context, asset, options));
+  std::optional<VideoWriter> video;
+  if (settings.video) {
+    ANIMA_TRY(VideoWriter writer, VideoWriter::open(outputs.video, settings.width, settings.height, settings.fps));
+    video.emplace(std::move(writer));
+  }
+  const int sheet_count = std::min(settings.sheet_frames, frames);
+  std::vector<Image> sheet_frames;
+  sheet_frames.reserve(static_cast<std::size_t>(sheet_count));
+  int next_sheet = 0;
+  auto sheet_frame_index = [&](int k) {
+    return sheet_count <= 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(k) * (frames - 1) / (sheet_count - 1)));
+  };
+  Image frame;
+  std::optional<Progress> progress;
+  if (settings.progress) progress.emplace("demo: rendering frames", static_cast<std::size_t>(frames));
+  for (int f = 0; f < frames; ++f) {
+    ANIMA_CHECK(renderer->set_pose(std::span<const mat4>(models.data() + static_cast<std::size_t>(f) * joints, joints)));
+    ANIMA_CHECK(renderer->render(cameras[static_cast<std::size_t>(f)], frame));
+    if (video) ANIMA_CHECK(video->write(frame));
+    while (next_sheet < sheet_count && sheet_frame_index(next_sheet) == f) {
+      sheet_frames.push_back(frame);
+      ++next_sheet;
+    }
+    if (progress) progress->step(static_cast<std::size_t>(f + 1));
+  }
+  if (progress) progress->finish();
+  if (video) ANIMA_CHECK(video->finish());
+  const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(sheet_count * 4.0 / 3.0))));
+  ANIMA_TRY(Image sheet, make_contact_sheet(sheet_frames, std::min(columns, sheet_count)));
+  ANIMA_CHECK(write_png(sheet, outputs.sheet));
+  return outputs;
+}
+
+}  // namespace anima::render

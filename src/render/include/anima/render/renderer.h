@@ -1,0 +1,70 @@
+#pragma once
+// SceneRenderer: draws one Asset (all its meshes, skinned to its skeleton) offscreen.
+//  - GPU linear-blend skinning: the palette of each mesh (model * inverse bind, up to 8
+//    influences a vertex) lives in a shader storage buffer; morph targets are applied on the CPU.
+//  - Lighting in linear space with sRGB output: a warm key light, a cool fill light and a
+//    sky/ground hemispheric ambient; base colour factor x base colour texture x vertex colour.
+//  - 4x MSAA, a fading ground grid on the y = 0 plane, and an optional skeleton overlay (a thin
+//    octahedron from each joint to its parent, drawn on top of the meshes).
+// Per-frame calls (set_pose, set_morph_weights, render into an Image of the right size) do not
+// allocate. The renderer keeps a reference to the asset: the asset must outlive it, and it must
+// be used on the thread of its HeadlessContext and destroyed before that context.
+
+#include <memory>
+#include <span>
+
+#include "anima/core/math.h"
+#include "anima/core/result.h"
+#include "anima/render/camera.h"
+#include "anima/render/context.h"
+#include "anima/skin/asset.h"
+
+namespace anima::render {
+
+struct RenderOptions {
+  int width = 960;
+  int height = 540;
+  int msaa_samples = 4;  // 1 turns multisampling off
+  // Background, as sRGB bytes / 255 (what the picture shows where nothing is drawn).
+  vec3 clear_color{0.62f, 0.68f, 0.75f};
+  bool grid = true;
+  bool skeleton = false;
+};
+
+class SceneRenderer {
+ public:
+  // Validates the asset (meshes against the skeleton, material/image indices), uploads meshes,
+  // materials and textures. Meshes without normals get smooth normals computed here.
+  static Result<std::unique_ptr<SceneRenderer>> create(const HeadlessContext& context, const Asset& asset,
+                                                       const RenderOptions& options = {});
+  ~SceneRenderer();
+  SceneRenderer(const SceneRenderer&) = delete;
+  SceneRenderer& operator=(const SceneRenderer&) = delete;
+
+  // Joint model transforms (skeleton.joint_count() of them): rebuilds every mesh's palette and
+  // the skeleton overlay. Before the first call the rest pose is used.
+  Status set_pose(std::span<const mat4> model);
+
+  // Morph weights of mesh `mesh` (one per morph target); applied on the CPU and uploaded.
+  Status set_morph_weights(std::size_t mesh, std::span<const float> weights);
+
+  void set_skeleton_visible(bool visible) { options_.skeleton = visible; }
+  void set_grid_visible(bool visible) { options_.grid = visible; }
+  const RenderOptions& options() const { return options_; }
+
+  // Renders and reads back: out becomes width x height RGBA8, top row first (no allocation when
+  // it already has that size).
+  Status render(const Camera& camera, Image& out);
+
+ private:
+  struct Gpu;
+  SceneRenderer(const Asset& asset, const RenderOptions& options);
+  const Asset& asset_;
+  RenderOptions options_;
+  std::unique_ptr<Gpu> gpu_;
+};
+
+// The rest pose as model transforms (convenience for setup code).
+std::vector<mat4> rest_model_transforms(const Skeleton& skeleton);
+
+}  // namespace anima::render

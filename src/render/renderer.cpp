@@ -1,0 +1,558 @@
+#include "anima/render/renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "anima_render_shaders.h"
+
+namespace anima::render {
+namespace {
+
+struct StaticVertex {
+  vec2 uv;
+  vec4 color;
+  std::uint16_t joints[8];
+  float weights[8];
+};
+static_assert(sizeof(StaticVertex) == 72);
+
+struct DynamicVertex {
+  vec3 position;
+  vec3 normal;
+};
+static_assert(sizeof(DynamicVertex) == 24);
+
+// Six vertices and eight faces: 24 vertices (flat normals) per bone.
+constexpr int kBoneVertices = 24;
+
+const char* gl_error_name(GLenum e) {
+  switch (e) {
+    case GL_INVALID_ENUM: return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE: return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION: return "GL_INVALID_OPERATION";
+    case GL_OUT_OF_MEMORY: return "GL_OUT_OF_MEMORY";
+    case GL_INVALID_FRAMEBUFFER_OPERATION: return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    default: return "unknown GL error";
+  }
+}
+
+Status check_gl(const char* during) {
+  const GLenum e = glGetError();
+  if (e == GL_NO_ERROR) return ok();
+  while (glGetError() != GL_NO_ERROR) {
+  }
+  return make_error(std::string(gl_error_name(e)) + " while " + during, "OpenGL");
+}
+
+Result<GLuint> compile(GLenum type, const char* source, const char* name) {
+  GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint okay = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &okay);
+  if (!okay) {
+    char log[4096] = {};
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    glDeleteShader(shader);
+    return make_error(std::string("shader does not compile: ") + log, std::string("shader ") + name);
+  }
+  return shader;
+}
+
+Result<GLuint> link(const char* vs_source, const char* fs_source, const char* name) {
+  ANIMA_TRY(GLuint vs, compile(GL_VERTEX_SHADER, vs_source, name));
+  auto fs = compile(GL_FRAGMENT_SHADER, fs_source, name);
+  if (!fs) {
+    glDeleteShader(vs);
+    return fs.error();
+  }
+  GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, *fs);
+  glLinkProgram(program);
+  glDeleteShader(vs);
+  glDeleteShader(*fs);
+  GLint okay = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &okay);
+  if (!okay) {
+    char log[4096] = {};
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    glDeleteProgram(program);
+    return make_error(std::string("shader program does not link: ") + log, std::string("shader ") + name);
+  }
+  return program;
+}
+
+float srgb_to_linear(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+std::vector<vec3> smooth_normals(const SkinnedMesh& mesh) {
+  std::vector<vec3> normals(mesh.vertex_count(), vec3(0.0f));
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+    // The cross product's length is twice the area: larger faces weigh more.
+    const vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+    normals[a] += n;
+    normals[b] += n;
+    normals[c] += n;
+  }
+  for (vec3& n : normals) {
+    const float len = glm::length(n);
+    n = len > 0.0f ? n / len : vec3(0.0f, 1.0f, 0.0f);
+  }
+  return normals;
+}
+
+struct Draw {
+  GLsizei first_index = 0;
+  GLsizei index_count = 0;
+  int material = -1;
+};
+
+struct MeshGpu {
+  GLuint vao = 0;
+  GLuint static_vbo = 0;
+  GLuint dynamic_vbo = 0;
+  GLuint ibo = 0;
+  int joint_count = 0;  // 0 when not skinned
+  int palette_offset = 0;
+  std::vector<Draw> draws;
+  std::vector<vec3> base_normals;
+  std::vector<DynamicVertex> dynamic;  // scratch for morphing
+};
+
+}  // namespace
+
+struct SceneRenderer::Gpu {
+  GLuint mesh_program = 0, grid_program = 0, bone_program = 0;
+  struct {
+    GLint view_projection, palette_offset, joint_count, base_color, has_texture, base_texture, roughness, eye;
+  } mesh_u{};
+  struct {
+    GLint view_projection, center, half_size, cell, fade_radius, shadow_center, shadow_radius;
+  } grid_u{};
+  struct {
+    GLint view_projection, color;
+  } bone_u{};
+
+  std::vector<MeshGpu> meshes;
+  std::vector<GLuint> textures;  // per asset image, 0 when unused
+  GLuint palette_ssbo = 0;
+  std::vector<mat4> palette;  // all meshes' palettes, back to back
+  GLuint bone_vao = 0, bone_vbo = 0;
+  std::vector<DynamicVertex> bones;
+  GLsizei bone_vertex_count = 0;
+  GLuint empty_vao = 0;
+
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  GLuint resolve_fbo = 0, resolve_color = 0, resolve_depth = 0;
+  int samples = 1;
+
+  std::vector<mat4> model;  // current joint model transforms
+  float scene_size = 1.0f;  // largest rest-pose extent
+  float grid_cell = 1.0f;
+  vec2 shadow_center{0.0f};
+  float shadow_radius = 0.5f;
+
+  ~Gpu() {
+    for (MeshGpu& m : meshes) {
+      glDeleteVertexArrays(1, &m.vao);
+      glDeleteBuffers(1, &m.static_vbo);
+      glDeleteBuffers(1, &m.dynamic_vbo);
+      glDeleteBuffers(1, &m.ibo);
+    }
+    for (GLuint t : textures)
+      if (t != 0) glDeleteTextures(1, &t);
+    glDeleteBuffers(1, &palette_ssbo);
+    glDeleteVertexArrays(1, &bone_vao);
+    glDeleteBuffers(1, &bone_vbo);
+    glDeleteVertexArrays(1, &empty_vao);
+    glDeleteFramebuffers(1, &msaa_fbo);
+    glDeleteRenderbuffers(1, &msaa_color);
+    glDeleteRenderbuffers(1, &msaa_depth);
+    glDeleteFramebuffers(1, &resolve_fbo);
+    glDeleteRenderbuffers(1, &resolve_color);
+    glDeleteRenderbuffers(1, &resolve_depth);
+    glDeleteProgram(mesh_program);
+    glDeleteProgram(grid_program);
+    glDeleteProgram(bone_program);
+  }
+};
+
+std::vector<mat4> rest_model_transforms(const Skeleton& skeleton) {
+  std::vector<mat4> model(skeleton.joint_count());
+  (void)skeleton::local_to_model(skeleton, skeleton.rest_pose(), model);
+  return model;
+}
+
+SceneRenderer::SceneRenderer(const Asset& asset, const RenderOptions& options)
+    : asset_(asset), options_(options), gpu_(std::make_unique<Gpu>()) {}
+
+SceneRenderer::~SceneRenderer() = default;
+
+Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessContext& context, const Asset& asset,
+                                                             const RenderOptions& options) {
+  ANIMA_CHECK(context.make_current());
+  if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
+    return make_error("image size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+                      " is out of range (1..16384)");
+  ANIMA_CHECK(asset.validate());
+  std::unique_ptr<SceneRenderer> r(new SceneRenderer(asset, options));
+  Gpu& g = *r->gpu_;
+  while (glGetError() != GL_NO_ERROR) {
+  }
+
+  // Programs.
+  ANIMA_TRY(g.mesh_program, link(shaders::kmesh_vert, shaders::kmesh_frag, "mesh"));
+  ANIMA_TRY(g.grid_program, link(shaders::kgrid_vert, shaders::kgrid_frag, "grid"));
+  ANIMA_TRY(g.bone_program, link(shaders::kbone_vert, shaders::kbone_frag, "bone"));
+  auto loc = [](GLuint p, const char* n) { return glGetUniformLocation(p, n); };
+  g.mesh_u = {loc(g.mesh_program, "u_view_projection"), loc(g.mesh_program, "u_palette_offset"),
+              loc(g.mesh_program, "u_joint_count"),     loc(g.mesh_program, "u_base_color"),
+              loc(g.mesh_program, "u_has_texture"),     loc(g.mesh_program, "u_base_texture"),
+              loc(g.mesh_program, "u_roughness"),       loc(g.mesh_program, "u_eye")};
+  g.grid_u = {loc(g.grid_program, "u_view_projection"), loc(g.grid_program, "u_center"),
+              loc(g.grid_program, "u_half_size"),       loc(g.grid_program, "u_cell"),
+              loc(g.grid_program, "u_fade_radius"),     loc(g.grid_program, "u_shadow_center"),
+              loc(g.grid_program, "u_shadow_radius")};
+  g.bone_u = {loc(g.bone_program, "u_view_projection"), loc(g.bone_program, "u_color")};
+
+  // Meshes.
+  const std::size_t joints = asset.skeleton.joint_count();
+  int palette_size = 0;
+  g.meshes.resize(asset.meshes.size());
+  for (std::size_t i = 0; i < asset.meshes.size(); ++i) {
+    const SkinnedMesh& mesh = asset.meshes[i];
+    MeshGpu& m = g.meshes[i];
+    const std::size_t n = mesh.vertex_count();
+    const std::uint32_t influences = mesh.influences_per_vertex;
+    if (influences > 0) {
+      m.joint_count = static_cast<int>(joints);
+      m.palette_offset = palette_size;
+      palette_size += static_cast<int>(joints);
+    }
+    std::vector<StaticVertex> stat(n);
+    for (std::size_t v = 0; v < n; ++v) {
+      StaticVertex& s = stat[v];
+      s.uv = mesh.uvs.empty() ? vec2(0.0f) : mesh.uvs[v];
+      s.color = mesh.colors.empty() ? vec4(1.0f) : mesh.colors[v];
+      for (std::uint32_t k = 0; k < 8; ++k) {
+        s.joints[k] = k < influences ? mesh.joints[v * influences + k] : 0;
+        s.weights[k] = k < influences ? mesh.weights[v * influences + k] : 0.0f;
+      }
+    }
+    m.base_normals = mesh.normals.empty() ? smooth_normals(mesh) : mesh.normals;
+    m.dynamic.resize(n);
+    for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {mesh.positions[v], m.base_normals[v]};
+
+    glCreateBuffers(1, &m.static_vbo);
+    glNamedBufferStorage(m.static_vbo, static_cast<GLsizeiptr>(n * sizeof(StaticVertex)), stat.data(), 0);
+    glCreateBuffers(1, &m.dynamic_vbo);
+    glNamedBufferStorage(m.dynamic_vbo, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data(),
+                         GL_DYNAMIC_STORAGE_BIT);
+    glCreateBuffers(1, &m.ibo);
+    glNamedBufferStorage(m.ibo, static_cast<GLsizeiptr>(std::max<std::size_t>(mesh.indices.size(), 1) * 4),
+                         mesh.indices.empty() ? nullptr : mesh.indices.data(), 0);
+
+    glCreateVertexArrays(1, &m.vao);
+    glVertexArrayVertexBuffer(m.vao, 0, m.dynamic_vbo, 0, sizeof(DynamicVertex));
+    glVertexArrayVertexBuffer(m.vao, 1, m.static_vbo, 0, sizeof(StaticVertex));
+    glVertexArrayElementBuffer(m.vao, m.ibo);
+    auto attrib = [&](GLuint index, GLuint binding, GLint size, GLenum type, GLuint offset, bool integer) {
+      glEnableVertexArrayAttrib(m.vao, index);
+      if (integer)
+        glVertexArrayAttribIFormat(m.vao, index, size, type, offset);
+      else
+        glVertexArrayAttribFormat(m.vao, index, size, type, GL_FALSE, offset);
+      glVertexArrayAttribBinding(m.vao, index, binding);
+    };
+    attrib(0, 0, 3, GL_FLOAT, offsetof(DynamicVertex, position), false);
+    attrib(1, 0, 3, GL_FLOAT, offsetof(DynamicVertex, normal), false);
+    attrib(2, 1, 2, GL_FLOAT, offsetof(StaticVertex, uv), false);
+    attrib(3, 1, 4, GL_FLOAT, offsetof(StaticVertex, color), false);
+    attrib(4, 1, 4, GL_UNSIGNED_SHORT, offsetof(StaticVertex, joints), true);
+    attrib(5, 1, 4, GL_UNSIGNED_SHORT, offsetof(StaticVertex, joints) + 8, true);
+    attrib(6, 1, 4, GL_FLOAT, offsetof(StaticVertex, weights), false);
+    attrib(7, 1, 4, GL_FLOAT, offsetof(StaticVertex, weights) + 16, false);
+
+    if (mesh.submeshes.empty()) {
+      if (!mesh.indices.empty()) m.draws.push_back({0, static_cast<GLsizei>(mesh.indices.size()), -1});
+    } else {
+      for (const Submesh& s : mesh.submeshes)
+        if (s.index_count >= 3)
+          m.draws.push_back({static_cast<GLsizei>(s.first_index), static_cast<GLsizei>(s.index_count / 3 * 3),
+                             s.material});
+    }
+    if (!mesh.default_morph_weights.empty()) ANIMA_CHECK(r->set_morph_weights(i, mesh.default_morph_weights));
+  }
+  g.palette.assign(static_cast<std::size_t>(std::max(palette_size, 1)), mat4(1.0f));
+  glCreateBuffers(1, &g.palette_ssbo);
+  glNamedBufferStorage(g.palette_ssbo, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data(),
+                       GL_DYNAMIC_STORAGE_BIT);
+
+  // Base colour textures (sRGB: the sampler returns linear values), only for images a material uses.
+  g.textures.assign(asset.images.size(), 0);
+  for (const Material& material : asset.materials) {
+    const int img = material.base_color_image;
+    if (img < 0 || g.textures[static_cast<std::size_t>(img)] != 0) continue;
+    const Image& image = asset.images[static_cast<std::size_t>(img)];
+    if (image.width < 1 || image.height < 1) continue;
+    GLuint tex = 0;
+    glCreateTextures(GL_TEXTURE_2D, 1, &tex);
+    const int levels = 1 + static_cast<int>(std::floor(std::log2(std::max(image.width, image.height))));
+    glTextureStorage2D(tex, levels, GL_SRGB8_ALPHA8, image.width, image.height);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTextureSubImage2D(tex, 0, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba8.data());
+    glGenerateTextureMipmap(tex);
+    glTextureParameteri(tex, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTextureParameteri(tex, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(tex, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTextureParameteri(tex, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    g.textures[static_cast<std::size_t>(img)] = tex;
+  }
+
+  // Skeleton overlay buffer: one octahedron per joint that has a parent.
+  g.bones.assign(joints * kBoneVertices, DynamicVertex{vec3(0.0f), vec3(0.0f, 1.0f, 0.0f)});
+  glCreateBuffers(1, &g.bone_vbo);
+  glNamedBufferStorage(g.bone_vbo, static_cast<GLsizeiptr>(g.bones.size() * sizeof(DynamicVertex)), g.bones.data(),
+                       GL_DYNAMIC_STORAGE_BIT);
+  glCreateVertexArrays(1, &g.bone_vao);
+  glVertexArrayVertexBuffer(g.bone_vao, 0, g.bone_vbo, 0, sizeof(DynamicVertex));
+  for (GLuint a = 0; a < 2; ++a) {
+    glEnableVertexArrayAttrib(g.bone_vao, a);
+    glVertexArrayAttribFormat(g.bone_vao, a, 3, GL_FLOAT, GL_FALSE, a == 0 ? 0 : sizeof(vec3));
+    glVertexArrayAttribBinding(g.bone_vao, a, 0);
+  }
+  glCreateVertexArrays(1, &g.empty_vao);
+
+  // Framebuffers: sRGB colour so blending and the MSAA resolve happen in linear space.
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  g.samples = std::clamp(options.msaa_samples, 1, std::max(max_samples, 1));
+  auto make_target = [&](GLuint& fbo, GLuint& color, GLuint& depth, int samples) -> Status {
+    glCreateFramebuffers(1, &fbo);
+    glCreateRenderbuffers(1, &color);
+    glCreateRenderbuffers(1, &depth);
+    glNamedRenderbufferStorageMultisample(color, samples > 1 ? samples : 0, GL_SRGB8_ALPHA8, options.width,
+                                          options.height);
+    glNamedRenderbufferStorageMultisample(depth, samples > 1 ? samples : 0, GL_DEPTH_COMPONENT24, options.width,
+                                          options.height);
+    glNamedFramebufferRenderbuffer(fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      return make_error("framebuffer of " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+                            " with " + std::to_string(samples) + " samples is incomplete (status " +
+                            std::to_string(status) + ")",
+                        "OpenGL");
+    return ok();
+  };
+  ANIMA_CHECK(make_target(g.resolve_fbo, g.resolve_color, g.resolve_depth, 1));
+  if (g.samples > 1) ANIMA_CHECK(make_target(g.msaa_fbo, g.msaa_color, g.msaa_depth, g.samples));
+
+  // Scene scale for the grid, the shadow and the bone thickness, from the rest pose.
+  g.model = rest_model_transforms(asset.skeleton);
+  ANIMA_TRY(Bounds rest, posed_bounds(asset, g.model));
+  const vec3 size = rest.size();
+  g.scene_size = std::max({size.x, size.y, size.z, 1e-4f});
+  g.grid_cell = std::pow(10.0f, std::round(std::log10(g.scene_size * 0.3f)));
+  g.shadow_radius = 0.3f * std::max(g.scene_size * 0.5f, std::max(size.x, size.z));
+  ANIMA_CHECK(check_gl("uploading the asset"));
+  ANIMA_CHECK(r->set_pose(g.model));
+  return r;
+}
+
+Status SceneRenderer::set_morph_weights(std::size_t mesh_index, std::span<const float> weights) {
+  if (mesh_index >= asset_.meshes.size())
+    return make_error("set_morph_weights: mesh " + std::to_string(mesh_index) + " does not exist");
+  const SkinnedMesh& mesh = asset_.meshes[mesh_index];
+  if (weights.size() != mesh.morph_targets.size())
+    return make_error("set_morph_weights: " + std::to_string(weights.size()) + " weights for " +
+                          std::to_string(mesh.morph_targets.size()) + " morph targets",
+                      "mesh '" + mesh.name + "'");
+  if (mesh.morph_targets.empty()) return ok();
+  MeshGpu& m = gpu_->meshes[mesh_index];
+  const std::size_t n = mesh.vertex_count();
+  for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {mesh.positions[v], m.base_normals[v]};
+  for (std::size_t t = 0; t < weights.size(); ++t) {
+    const float w = weights[t];
+    if (w == 0.0f || !std::isfinite(w)) continue;
+    const MorphTarget& target = mesh.morph_targets[t];
+    if (!target.position_deltas.empty())
+      for (std::size_t v = 0; v < n; ++v) m.dynamic[v].position += w * target.position_deltas[v];
+    if (!target.normal_deltas.empty())
+      for (std::size_t v = 0; v < n; ++v) m.dynamic[v].normal += w * target.normal_deltas[v];
+  }
+  glNamedBufferSubData(m.dynamic_vbo, 0, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data());
+  return ok();
+}
+
+Status SceneRenderer::set_pose(std::span<const mat4> model) {
+  Gpu& g = *gpu_;
+  const std::size_t joints = asset_.skeleton.joint_count();
+  if (model.size() != joints)
+    return make_error("set_pose: " + std::to_string(model.size()) + " model transforms for " + std::to_string(joints) +
+                      " joints");
+  if (model.data() != g.model.data()) std::copy(model.begin(), model.end(), g.model.begin());
+  for (std::size_t i = 0; i < asset_.meshes.size(); ++i) {
+    const MeshGpu& m = g.meshes[i];
+    if (m.joint_count == 0) continue;
+    const std::vector<mat4>& inverse_bind = asset_.meshes[i].inverse_bind;
+    for (std::size_t j = 0; j < joints; ++j) g.palette[static_cast<std::size_t>(m.palette_offset) + j] = model[j] * inverse_bind[j];
+  }
+  glNamedBufferSubData(g.palette_ssbo, 0, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data());
+
+  // Blob shadow under the joints' horizontal centroid.
+  vec2 centroid(0.0f);
+  for (const mat4& m : model) centroid += vec2(m[3].x, m[3].z);
+  g.shadow_center = centroid / static_cast<float>(std::max<std::size_t>(joints, 1));
+
+  // Skeleton overlay: a thin octahedron from each parent joint to its child, widest a fifth of
+  // the way along (like a DCC bone), with flat normals.
+  g.bone_vertex_count = 0;
+  const std::span<const int> parents = asset_.skeleton.parents();
+  for (std::size_t j = 0; j < joints; ++j) {
+    if (parents[j] < 0) continue;
+    const vec3 head(model[static_cast<std::size_t>(parents[j])][3]);
+    const vec3 tail(model[j][3]);
+    const vec3 axis = tail - head;
+    const float length = glm::length(axis);
+    if (!(length > g.scene_size * 1e-4f) || !std::isfinite(length)) continue;
+    const vec3 dir = axis / length;
+    const vec3 helper = std::abs(dir.y) < 0.9f ? vec3(0.0f, 1.0f, 0.0f) : vec3(1.0f, 0.0f, 0.0f);
+    const vec3 u = glm::normalize(glm::cross(dir, helper));
+    const vec3 v = glm::cross(dir, u);
+    const float width = std::min(0.1f * length, 0.02f * g.scene_size);
+    const vec3 mid = head + axis * 0.2f;
+    const vec3 ring[4] = {mid + u * width, mid + v * width, mid - u * width, mid - v * width};
+    DynamicVertex* out = &g.bones[static_cast<std::size_t>(g.bone_vertex_count)];
+    int k = 0;
+    for (int e = 0; e < 4; ++e) {
+      const vec3& a = ring[e];
+      const vec3& b = ring[(e + 1) % 4];
+      for (const vec3& apex : {head, tail}) {
+        vec3 n = glm::cross(b - a, apex - a);
+        const float nl = glm::length(n);
+        n = nl > 0.0f ? n / nl : dir;
+        out[k++] = {a, n};
+        out[k++] = {b, n};
+        out[k++] = {apex, n};
+      }
+    }
+    g.bone_vertex_count += kBoneVertices;
+  }
+  if (g.bone_vertex_count > 0)
+    glNamedBufferSubData(g.bone_vbo, 0, static_cast<GLsizeiptr>(g.bone_vertex_count * sizeof(DynamicVertex)),
+                         g.bones.data());
+  return ok();
+}
+
+Status SceneRenderer::render(const Camera& camera, Image& out) {
+  Gpu& g = *gpu_;
+  const int w = options_.width, h = options_.height;
+  const mat4 view_projection = camera.view_projection(static_cast<float>(w) / static_cast<float>(h));
+  const GLuint target = g.samples > 1 ? g.msaa_fbo : g.resolve_fbo;
+
+  glBindFramebuffer(GL_FRAMEBUFFER, target);
+  glViewport(0, 0, w, h);
+  glEnable(GL_FRAMEBUFFER_SRGB);
+  if (g.samples > 1) glEnable(GL_MULTISAMPLE);
+  const vec3 clear(srgb_to_linear(options_.clear_color.r), srgb_to_linear(options_.clear_color.g),
+                   srgb_to_linear(options_.clear_color.b));
+  glClearColor(clear.r, clear.g, clear.b, 1.0f);
+  glDepthMask(GL_TRUE);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
+
+  // Meshes.
+  glUseProgram(g.mesh_program);
+  glUniformMatrix4fv(g.mesh_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+  glUniform3fv(g.mesh_u.eye, 1, glm::value_ptr(camera.eye));
+  glUniform1i(g.mesh_u.base_texture, 0);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, g.palette_ssbo);
+  static const Material kDefaultMaterial{.name = "default", .base_color = vec4(0.8f, 0.8f, 0.8f, 1.0f), .roughness = 0.7f};
+  for (std::size_t i = 0; i < g.meshes.size(); ++i) {
+    const MeshGpu& m = g.meshes[i];
+    glBindVertexArray(m.vao);
+    glUniform1i(g.mesh_u.palette_offset, m.palette_offset);
+    glUniform1i(g.mesh_u.joint_count, m.joint_count);
+    for (const Draw& d : m.draws) {
+      const Material& material = d.material >= 0 && static_cast<std::size_t>(d.material) < asset_.materials.size()
+                                     ? asset_.materials[static_cast<std::size_t>(d.material)]
+                                     : kDefaultMaterial;
+      glUniform4fv(g.mesh_u.base_color, 1, glm::value_ptr(material.base_color));
+      glUniform1f(g.mesh_u.roughness, material.roughness);
+      const int img = material.base_color_image;
+      const GLuint tex = img >= 0 && static_cast<std::size_t>(img) < g.textures.size() ? g.textures[static_cast<std::size_t>(img)] : 0;
+      glUniform1i(g.mesh_u.has_texture, tex != 0 ? 1 : 0);
+      glBindTextureUnit(0, tex);
+      glDrawElements(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                     reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u));
+    }
+  }
+
+  // Ground grid, blended over what is already there; depth-tested so it stays behind the feet.
+  if (options_.grid) {
+    const float distance = glm::length(camera.eye - camera.target);
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    glDepthMask(GL_FALSE);
+    glUseProgram(g.grid_program);
+    glUniformMatrix4fv(g.grid_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+    glUniform2f(g.grid_u.center, camera.target.x, camera.target.z);
+    glUniform1f(g.grid_u.half_size, distance * 2.5f);
+    glUniform1f(g.grid_u.cell, g.grid_cell);
+    glUniform1f(g.grid_u.fade_radius, distance * 2.0f);
+    glUniform2fv(g.grid_u.shadow_center, 1, glm::value_ptr(g.shadow_center));
+    glUniform1f(g.grid_u.shadow_radius, g.shadow_radius);
+    glBindVertexArray(g.empty_vao);
+    glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  }
+
+  // Skeleton on top: a fresh depth buffer so bones hide each other but not behind the mesh.
+  if (options_.skeleton && g.bone_vertex_count > 0) {
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glUseProgram(g.bone_program);
+    glUniformMatrix4fv(g.bone_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
+    glUniform3f(g.bone_u.color, 1.0f, 0.42f, 0.05f);
+    glBindVertexArray(g.bone_vao);
+    glDrawArrays(GL_TRIANGLES, 0, g.bone_vertex_count);
+  }
+  glBindVertexArray(0);
+
+  if (g.samples > 1)
+    glBlitNamedFramebuffer(g.msaa_fbo, g.resolve_fbo, 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+
+  const std::size_t row = static_cast<std::size_t>(w) * 4;
+  const std::size_t bytes = row * static_cast<std::size_t>(h);
+  if (out.width != w || out.height != h || out.rgba8.size() != bytes) {
+    out.width = w;
+    out.height = h;
+    out.rgba8.resize(bytes);
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.resolve_fbo);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba8.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL's rows run bottom-up; Image is top row first.
+  for (int y = 0; y < h / 2; ++y) {
+    std::uint8_t* a = out.rgba8.data() + static_cast<std::size_t>(y) * row;
+    std::uint8_t* b = out.rgba8.data() + static_cast<std::size_t>(h - 1 - y) * row;
+    std::swap_ranges(a, a + row, b);
+  }
+  return check_gl("rendering a frame");
+}
+
+}  // namespace anima::render

@@ -1,0 +1,264 @@
+// PNG writing, contact sheets and video encoding (ffmpeg tests skip when it is not installed).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "anima/render/image.h"
+#include "anima/render/video.h"
+
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-but-set-variable"
+#include <stb_image.h>
+#pragma GCC diagnostic pop
+
+namespace anima::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+Image solid(int w, int h, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.rgba8.resize(static_cast<std::size_t>(w) * h * 4);
+  for (std::size_t i = 0; i < im.rgba8.size(); i += 4) {
+    im.rgba8[i] = r;
+    im.rgba8[i + 1] = g;
+    im.rgba8[i + 2] = b;
+    im.rgba8[i + 3] = 255;
+  }
+  return im;
+}
+
+const std::uint8_t* pixel(const Image& im, int x, int y) {
+  return &im.rgba8[(static_cast<std::size_t>(y) * im.width + x) * 4];
+}
+
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    path = fs::temp_directory_path() / ("anima-render-test-" + std::to_string(::getpid()) + "-" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+TEST(Png, RoundTripsThroughStbImage) {
+  TempDir dir;
+  Image im;
+  im.width = 37;  // odd width: no row padding may creep in
+  im.height = 5;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x)
+      im.rgba8.insert(im.rgba8.end(), {static_cast<std::uint8_t>(x * 7), static_cast<std::uint8_t>(y * 50),
+                                       static_cast<std::uint8_t>(x + y), static_cast<std::uint8_t>(255 - x)});
+  const fs::path path = dir.path / "a.png";
+  ASSERT_TRUE(write_png(im, path));
+  int w = 0, h = 0, channels = 0;
+  stbi_uc* data = stbi_load(path.c_str(), &w, &h, &channels, 4);
+  ASSERT_NE(data, nullptr);
+  EXPECT_EQ(w, 37);
+  EXPECT_EQ(h, 5);
+  EXPECT_EQ(channels, 4);
+  EXPECT_TRUE(std::equal(im.rgba8.begin(), im.rgba8.end(), data));
+  // Top row first: row 0 has green 0, row 4 has green 200.
+  EXPECT_EQ(data[1], 0);
+  EXPECT_EQ(data[(4 * 37) * 4 + 1], 200);
+  stbi_image_free(data);
+}
+
+TEST(Png, ErrorsNameTheFile) {
+  TempDir dir;
+  Image bad;
+  bad.width = 4;
+  bad.height = 4;  // no pixels
+  auto s = write_png(bad, dir.path / "bad.png");
+  ASSERT_FALSE(s);
+  EXPECT_NE(s.error().message().find("bad.png"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir.path / "bad.png"));
+  auto missing_dir = write_png(solid(2, 2, 1, 2, 3), dir.path / "no" / "such" / "x.png");
+  EXPECT_FALSE(missing_dir);
+}
+
+TEST(ContactSheet, LayoutAndContents) {
+  std::vector<Image> frames;
+  for (int i = 0; i < 5; ++i) frames.push_back(solid(100, 50, static_cast<std::uint8_t>(40 * i), 100, 200));
+  auto sheet = make_contact_sheet(frames, 3);
+  ASSERT_TRUE(sheet) << sheet.error().message();
+  // Cells 100/3 = 33 wide, 33 * 50/100 = 16.5 -> 17 high; 3 x 2 cells with 2-pixel borders.
+  EXPECT_EQ(sheet->width, 3 * 33 + 4 * kContactSheetBorder);
+  EXPECT_EQ(sheet->height, 2 * 17 + 3 * kContactSheetBorder);
+  const int b = kContactSheetBorder;
+  for (int i = 0; i < 5; ++i) {
+    const int x = b + (i % 3) * (33 + b) + 16, y = b + (i / 3) * (17 + b) + 8;
+    EXPECT_EQ(pixel(*sheet, x, y)[0], 40 * i) << "cell " << i;
+    EXPECT_EQ(pixel(*sheet, x, y)[2], 200);
+  }
+  // Borders and the unused sixth cell keep the border colour.
+  const std::uint8_t* border = pixel(*sheet, 0, 0);
+  EXPECT_LT(border[0], 40);
+  const std::uint8_t* unused = pixel(*sheet, b + 2 * (33 + b) + 16, b + (17 + b) + 8);
+  EXPECT_EQ(unused[0], border[0]);
+  EXPECT_EQ(unused[2], border[2]);
+  EXPECT_EQ(pixel(*sheet, b + 33, 10)[2], border[2]);  // vertical border between cells 0 and 1
+}
+
+TEST(ContactSheet, DownscalingAveragesAreas) {
+  // Left half black, right half white, then alternating columns (a fine pattern that a
+  // point sampler would turn all-black or all-white).
+  Image im = solid(64, 32, 0, 0, 0);
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const std::uint8_t v = x >= 32 ? 255 : 0;
+      std::uint8_t* p = &im.rgba8[(static_cast<std::size_t>(y) * 64 + x) * 4];
+      p[0] = p[1] = p[2] = v;
+      if (y >= 16) p[0] = p[1] = p[2] = (x % 2) ? 255 : 0;
+    }
+  auto sheet = make_contact_sheet(std::span<const Image>(&im, 1), 1, 16);
+  ASSERT_TRUE(sheet);
+  EXPECT_EQ(sheet->width, 16 + 2 * kContactSheetBorder);
+  EXPECT_EQ(sheet->height, 8 + 2 * kContactSheetBorder);
+  const int b = kContactSheetBorder;
+  EXPECT_EQ(pixel(*sheet, b + 1, b + 1)[0], 0);
+  EXPECT_EQ(pixel(*sheet, b + 14, b + 1)[0], 255);
+  EXPECT_NEAR(pixel(*sheet, b + 3, b + 6)[0], 128, 2);  // 4x4 block of alternating columns
+}
+
+TEST(ContactSheet, RejectsBadInput) {
+  EXPECT_FALSE(make_contact_sheet({}, 3));
+  std::vector<Image> frames = {solid(10, 10, 0, 0, 0), solid(12, 10, 0, 0, 0)};
+  auto mismatch = make_contact_sheet(frames, 2);
+  ASSERT_FALSE(mismatch);
+  EXPECT_NE(mismatch.error().what.find("frame 1"), std::string::npos);
+  frames.pop_back();
+  EXPECT_FALSE(make_contact_sheet(frames, 0));
+}
+
+// Frames with a square moving across, so every frame differs.
+std::vector<Image> moving_square(int n, int w, int h) {
+  std::vector<Image> frames;
+  for (int f = 0; f < n; ++f) {
+    Image im = solid(w, h, 30, 60, 90);
+    for (int y = h / 4; y < h / 2; ++y)
+      for (int x = f * 4; x < f * 4 + 10 && x < w; ++x) {
+        std::uint8_t* p = &im.rgba8[(static_cast<std::size_t>(y) * w + x) * 4];
+        p[0] = 250;
+        p[1] = 220;
+        p[2] = 40;
+      }
+    frames.push_back(im);
+  }
+  return frames;
+}
+
+std::string run(const std::string& command) {
+  std::string out;
+  FILE* p = ::popen(command.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+  ::pclose(p);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+bool have_ffprobe() { return std::system("ffprobe -version > /dev/null 2>&1") == 0; }
+
+#define REQUIRE_FFMPEG()                                                            \
+  if (auto f = find_ffmpeg(); !f) GTEST_SKIP() << f.error().message();              \
+  if (!have_ffprobe()) GTEST_SKIP() << "ffprobe is not installed"
+
+TEST(Video, Mp4HasTenFrames) {
+  REQUIRE_FFMPEG();
+  TempDir dir;
+  const fs::path path = dir.path / "ten.mp4";
+  auto writer = VideoWriter::open(path, 64, 48, 30);
+  ASSERT_TRUE(writer) << writer.error().message();
+  for (const Image& f : moving_square(10, 64, 48)) ASSERT_TRUE(writer->write(f));
+  EXPECT_EQ(writer->frames_written(), 10u);
+  ASSERT_TRUE(writer->finish());
+  ASSERT_TRUE(fs::exists(path));
+  const std::string probe = run("ffprobe -v error -count_frames -select_streams v:0 -show_entries "
+                                "stream=nb_read_frames,width,height,codec_name,pix_fmt -of csv=p=0 '" +
+                                path.string() + "'");
+  EXPECT_EQ(probe, "h264,64,48,yuv420p,10");
+  // Nothing but the video is left in the folder (no temporary file).
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()), 1);
+}
+
+TEST(Video, OddSizeIsPaddedAndGifWorks) {
+  REQUIRE_FFMPEG();
+  TempDir dir;
+  auto mp4 = VideoWriter::open(dir.path / "odd.mp4", 65, 49, 24);
+  ASSERT_TRUE(mp4) << mp4.error().message();
+  for (const Image& f : moving_square(4, 65, 49)) ASSERT_TRUE(mp4->write(f));
+  ASSERT_TRUE(mp4->finish());
+  EXPECT_EQ(run("ffprobe -v error -select_streams v:0 -show_entries stream=width,height -of csv=p=0 '" +
+                (dir.path / "odd.mp4").string() + "'"),
+            "66,50");
+  auto gif = VideoWriter::open(dir.path / "a.gif", 64, 48, 10);
+  ASSERT_TRUE(gif) << gif.error().message();
+  for (const Image& f : moving_square(6, 64, 48)) ASSERT_TRUE(gif->write(f));
+  ASSERT_TRUE(gif->finish());
+  std::FILE* file = std::fopen((dir.path / "a.gif").c_str(), "rb");
+  ASSERT_NE(file, nullptr);
+  char magic[7] = {};
+  EXPECT_EQ(std::fread(magic, 1, 6, file), 6u);
+  std::fclose(file);
+  EXPECT_STREQ(magic, "GIF89a");
+  EXPECT_EQ(run("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width "
+                "-of csv=p=0 '" + (dir.path / "a.gif").string() + "'"),
+            "64,6");
+}
+
+TEST(Video, ErrorsAreClearAndLeaveNoFile) {
+  TempDir dir;
+  auto avi = VideoWriter::open(dir.path / "x.avi", 64, 48, 30);
+  ASSERT_FALSE(avi);
+  EXPECT_NE(avi.error().what.find(".avi"), std::string::npos);
+  EXPECT_FALSE(VideoWriter::open(dir.path / "x.mp4", 0, 48, 30));
+  EXPECT_FALSE(VideoWriter::open(dir.path / "x.mp4", 64, 48, 0));
+  EXPECT_FALSE(VideoWriter::open(dir.path / "missing" / "x.mp4", 64, 48, 30));
+
+  ::setenv("ANIMA_FFMPEG", "/nonexistent/ffmpeg", 1);
+  auto missing = VideoWriter::open(dir.path / "x.mp4", 64, 48, 30);
+  ::unsetenv("ANIMA_FFMPEG");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().message().find("ffmpeg"), std::string::npos) << missing.error().message();
+
+  // An encoder that exits at once with a failure: write or finish reports it.
+  ::setenv("ANIMA_FFMPEG", "/bin/false", 1);
+  auto failing = VideoWriter::open(dir.path / "f.mp4", 64, 48, 30);
+  ::unsetenv("ANIMA_FFMPEG");
+  ASSERT_TRUE(failing) << failing.error().message();
+  bool failed = false;
+  for (const Image& f : moving_square(10, 64, 48)) failed = failed || !failing->write(f);
+  if (!failed) failed = !failing->finish();
+  EXPECT_TRUE(failed);
+  EXPECT_FALSE(fs::exists(dir.path / "f.mp4"));
+
+  if (find_ffmpeg()) {
+    // Abandoned without finish(): no output and no temporary file remain.
+    {
+      auto abandoned = VideoWriter::open(dir.path / "gone.mp4", 64, 48, 30);
+      ASSERT_TRUE(abandoned);
+      ASSERT_TRUE(abandoned->write(moving_square(1, 64, 48)[0]));
+      EXPECT_FALSE(abandoned->write(solid(8, 8, 0, 0, 0)));  // wrong size
+    }
+    EXPECT_EQ(std::distance(fs::directory_iterator(dir.path), fs::directory_iterator()), 0);
+  }
+}
+
+}  // namespace
+}  // namespace anima::render
