@@ -7,16 +7,6 @@
 // accessors. Images are re-encoded as PNG. Clips become animations; morph weight tracks target
 // the mesh's node.
 
-// stb's PNG writer, compiled into this file only (static) so no other library's copy can clash.
-#define STB_IMAGE_WRITE_STATIC
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STBI_WRITE_NO_STDIO
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wunused-function"
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#include <stb_image_write.h>
-#pragma GCC diagnostic pop
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -26,6 +16,7 @@
 
 #include "anima/core/file.h"
 #include "anima/io/io.h"
+#include "anima/io/png.h"
 
 namespace anima::io {
 namespace {
@@ -114,12 +105,6 @@ const char* interpolation_name(Interpolation i) { return to_string(i); }
 
 json vec(const vec3& v) { return {v.x, v.y, v.z}; }
 
-void write_png(void* ctx, void* data, int size) {
-  auto* out = static_cast<std::vector<std::uint8_t>*>(ctx);
-  const auto* p = static_cast<const std::uint8_t*>(data);
-  out->insert(out->end(), p, p + size);
-}
-
 }  // namespace
 
 Result<std::vector<std::uint8_t>> serialize_glb(const Asset& asset) {
@@ -162,10 +147,7 @@ Result<std::vector<std::uint8_t>> serialize_glb(const Asset& asset) {
   json images = json::array(), textures = json::array();
   for (std::size_t i = 0; i < asset.images.size(); ++i) {
     const Image& im = asset.images[i];
-    std::vector<std::uint8_t> png;
-    if (im.width <= 0 || im.height <= 0 ||
-        !stbi_write_png_to_func(&write_png, &png, im.width, im.height, 4, im.rgba8.data(), im.width * 4))
-      return make_error("image could not be encoded as PNG", "image '" + im.name + "'");
+    ANIMA_TRY(const std::vector<std::uint8_t> png, encode_png(im));
     const int v = w.view(png.data(), png.size());
     images.push_back({{"name", im.name}, {"mimeType", "image/png"}, {"bufferView", v}});
     textures.push_back({{"source", i}, {"sampler", 0}});

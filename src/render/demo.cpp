@@ -10,6 +10,7 @@
 #include "anima/core/progress.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
+#include "anima/io/png.h"
 #include "anima/render/image.h"
 #include "anima/render/locomotion.h"
 #include "anima/render/renderer.h"
@@ -109,7 +110,7 @@ Result<DemoOutputs> render_demo(const Asset& asset, const DemoSettings& settings
   if (video) ANIMA_CHECK(video->finish());
   const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(sheet_count * 4.0 / 3.0))));
   ANIMA_TRY(Image sheet, make_contact_sheet(sheet_frames, std::min(columns, sheet_count)));
-  ANIMA_CHECK(write_png(sheet, outputs.sheet));
+  ANIMA_CHECK(io::write_png(sheet, outputs.sheet));
   return outputs;
 }
 

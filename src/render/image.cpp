@@ -5,20 +5,6 @@
 
 #include "anima/core/file.h"
 
-// stb's implementation is compiled here with internal linkage, so it cannot clash with another
-// copy (tinygltf, libstb) elsewhere in the program.
-#define STB_IMAGE_WRITE_IMPLEMENTATION
-#define STB_IMAGE_WRITE_STATIC
-#if defined(__GNUC__)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
-#pragma GCC diagnostic ignored "-Wunused-function"
-#endif
-#include <stb_image_write.h>
-#if defined(__GNUC__)
-#pragma GCC diagnostic pop
-#endif
-
 namespace anima::render {
 namespace {
 
@@ -31,27 +17,7 @@ Status check_image(const Image& image) {
   return ok();
 }
 
-void append_bytes(void* context, void* data, int size) {
-  auto* out = static_cast<std::vector<std::uint8_t>*>(context);
-  const auto* bytes = static_cast<const std::uint8_t*>(data);
-  out->insert(out->end(), bytes, bytes + size);
-}
-
 }  // namespace
-
-Result<std::vector<std::uint8_t>> encode_png(const Image& image) {
-  ANIMA_CHECK(check_image(image));
-  std::vector<std::uint8_t> png;
-  if (!stbi_write_png_to_func(append_bytes, &png, image.width, image.height, 4, image.rgba8.data(), image.width * 4))
-    return make_error("PNG encoding failed");
-  return png;
-}
-
-Status write_png(const Image& image, const std::filesystem::path& path) {
-  auto png = encode_png(image);
-  if (!png) return png.error().in_file(path.string());
-  return write_file_atomic(path, *png);
-}
 
 Result<Image> make_contact_sheet(std::span<const Image> frames, int columns, int cell_width) {
   if (frames.empty()) return make_error("contact sheet: no frames");

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <string>
 
+#include "anima/io/png.h"
 #include "anima/render/image.h"
 #include "anima/render/video.h"
 
@@ -64,7 +65,7 @@ TEST(Png, RoundTripsThroughStbImage) {
       im.rgba8.insert(im.rgba8.end(), {static_cast<std::uint8_t>(x * 7), static_cast<std::uint8_t>(y * 50),
                                        static_cast<std::uint8_t>(x + y), static_cast<std::uint8_t>(255 - x)});
   const fs::path path = dir.path / "a.png";
-  ASSERT_TRUE(write_png(im, path));
+  ASSERT_TRUE(io::write_png(im, path));
   int w = 0, h = 0, channels = 0;
   stbi_uc* data = stbi_load(path.c_str(), &w, &h, &channels, 4);
   ASSERT_NE(data, nullptr);
@@ -83,11 +84,11 @@ TEST(Png, ErrorsNameTheFile) {
   Image bad;
   bad.width = 4;
   bad.height = 4;  // no pixels
-  auto s = write_png(bad, dir.path / "bad.png");
+  auto s = io::write_png(bad, dir.path / "bad.png");
   ASSERT_FALSE(s);
   EXPECT_NE(s.error().message().find("bad.png"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir.path / "bad.png"));
-  auto missing_dir = write_png(solid(2, 2, 1, 2, 3), dir.path / "no" / "such" / "x.png");
+  auto missing_dir = io::write_png(solid(2, 2, 1, 2, 3), dir.path / "no" / "such" / "x.png");
   EXPECT_FALSE(missing_dir);
 }
 

@@ -160,4 +160,42 @@ TEST(Cli, ConvertToAnimaRoundTripsAndCorruptionIsRejected) {
   fs::remove_all(tmp);
 }
 
+
+// PNG signature + IHDR: width and height of a written picture, read independently of the tool.
+std::pair<int, int> png_size(const fs::path& path) {
+  auto bytes = anima::read_file(path);
+  if (!bytes || bytes->size() < 24) return {0, 0};
+  const auto& b = *bytes;
+  if (b[0] != 0x89 || b[1] != 'P' || b[2] != 'N' || b[3] != 'G') return {0, 0};
+  auto be32 = [&](std::size_t at) { return (b[at] << 24) | (b[at + 1] << 16) | (b[at + 2] << 8) | b[at + 3]; };
+  return {be32(16), be32(20)};
+}
+
+TEST(Cli, RenderWritesAPictureOfTheRequestedSize) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_render_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const fs::path png = tmp / "man.png";
+  const ToolRun r = run_anima("render " + quote(path.string()) + " --time 0.5 --size 200x120 --skeleton --out " +
+                              quote(png.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(png_size(png), std::make_pair(200, 120));
+  // Unknown output type and a bad size are usage/input errors that write nothing.
+  const fs::path avi = tmp / "man.avi";
+  EXPECT_EQ(run_anima("render " + quote(path.string()) + " --out " + quote(avi.string())).exit_code, 1);
+  EXPECT_FALSE(fs::exists(avi));
+  EXPECT_NE(run_anima("render " + quote(path.string()) + " --size 0x-3 --out " + quote(png.string())).exit_code, 0);
+  fs::remove_all(tmp);
+}
+
+TEST(Cli, DemoNeedsNoAssetsAndWritesItsContactSheet) {
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_" + std::to_string(::getpid()));
+  const ToolRun r = run_anima("demo --no-video --seconds 1 --size 320x180 --out " + quote(tmp.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto [w, h] = png_size(tmp / "demo.png");
+  EXPECT_GT(w, 320);  // several frames side by side
+  EXPECT_GT(h, 0);
+  fs::remove_all(tmp);
+}
+
 }  // namespace

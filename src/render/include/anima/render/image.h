@@ -1,5 +1,5 @@
 #pragma once
-// Images on disk and contact sheets. anima::Image is RGBA8, top row first.
+// Contact sheets (PNG files: anima/io/png.h). anima::Image is RGBA8, top row first.
 
 #include <filesystem>
 #include <span>
@@ -8,12 +8,6 @@
 #include "anima/skin/mesh.h"
 
 namespace anima::render {
-
-// Writes a PNG (stb_image_write) atomically: a failed write leaves no half file.
-Status write_png(const Image& image, const std::filesystem::path& path);
-
-// Encodes a PNG in memory.
-Result<std::vector<std::uint8_t>> encode_png(const Image& image);
 
 // A grid of downscaled frames, `columns` wide, row by row, with a 2-pixel dark border around and
 // between the cells. cell_width 0 means frames[0].width / columns (the sheet is then about as
