@@ -119,6 +119,17 @@ Status Clip::validate(const Skeleton& skeleton) const {
     if (w.target_count == 0 || w.values.size() != w.times.size() * per_key)
       return make_error("weight count does not match keys x targets", where);
   }
+  for (std::size_t e = 0; e < events.size(); ++e) {
+    const ClipEvent& ev = events[e];
+    const std::string where = "clip '" + name + "' event " + std::to_string(e) + " '" + ev.name + "'";
+    if (ev.name.empty()) return make_error("event has an empty name", where);
+    if (!std::isfinite(ev.time_s) || ev.time_s < 0.0f || ev.time_s > duration_s * (1.0f + 1e-6f) + 1e-6f)
+      return make_error("event time " + std::to_string(ev.time_s) + " s is outside the clip [0, " +
+                            std::to_string(duration_s) + "] s",
+                        where);
+    if (e > 0 && ev.time_s < events[e - 1].time_s)
+      return make_error("events are not sorted by time", where);
+  }
   return ok();
 }
 

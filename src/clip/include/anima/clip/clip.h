@@ -52,18 +52,28 @@ struct MorphWeightTrack {
   std::vector<float> values;
 };
 
+// A named marker on a clip's timeline (footstep, sound cue, ...). payload is free-form text for
+// the game (JSON, a sound name, ...); the mixer delivers the event each time playback crosses
+// time_s (see anima/mixer/controller.h).
+struct ClipEvent {
+  float time_s = 0.0f;   // in [0, duration_s]
+  std::string name;      // non-empty
+  std::string payload;
+};
+
 struct Clip {
   std::string name;
   float duration_s = 0.0f;
   std::vector<JointTrack> joints;  // one per skeleton joint
   std::vector<MorphWeightTrack> morph_weights;
+  std::vector<ClipEvent> events;  // sorted by time_s (ties allowed); not persisted by .anima yet
 
   // Total keys over all joint tracks (for reporting).
   std::size_t key_count() const;
 
   // Checks counts and times: one track per joint, values match keys, times finite, strictly
-  // increasing and within [0, duration], rotations finite and non-zero. Errors say which joint
-  // and which channel.
+  // increasing and within [0, duration], rotations finite and non-zero; events have finite times in
+  // [0, duration], sorted, and non-empty names. Errors say which joint, channel or event.
   Status validate(const Skeleton& skeleton) const;
 };
 
