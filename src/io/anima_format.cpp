@@ -15,6 +15,7 @@
 #include <bit>
 #include <cassert>
 #include <cerrno>
+#include <cmath>
 #include <cstddef>
 #include <cstring>
 #include <string>
@@ -43,6 +44,9 @@ using u64 = std::uint64_t;
 
 constexpr u8 kMagic[8] = {'A', 'N', 'I', 'M', 'A', 0, '\r', '\n'};
 constexpr u32 kVersion = 1;
+// Header flag 1: bytes [36, 40) hold f32 unit_m (metres per file unit); without it the unit is 1 m.
+constexpr u32 kFlagUnit = 1;
+constexpr std::size_t kUnitOffset = 36;
 constexpr u32 kEndianMarker = 0x01020304u;
 constexpr std::size_t kHeaderSize = 48;
 constexpr std::size_t kHeaderCrcOffset = 32;
@@ -193,6 +197,7 @@ class Parser {
     ANIMA_CHECK(read_header_and_table());
     Asset asset;
     asset.source = name_;
+    asset.unit_m = unit_m_;
     ANIMA_CHECK(read_skeleton(asset));
     ANIMA_CHECK(read_images(asset));
     ANIMA_CHECK(read_materials(asset));
@@ -206,6 +211,7 @@ class Parser {
   std::span<const u8> bytes_;
   std::string name_;
   std::array<SectionView, kSectionCount> sec_{};
+  float unit_m_ = 1.0f;
 
   Error fail(std::string where, std::string what) const {
     return make_error(std::move(what), std::move(where), name_);
@@ -267,8 +273,19 @@ class Parser {
     if (crc != stored_crc)
       return fail("byte 32", "header/section table CRC mismatch (corrupt file)");
     const u32 flags = header_u32(20);
-    if (flags != 0) return fail("byte 20", "unknown flags " + std::to_string(flags) + " (version 1 defines none)");
-    for (std::size_t b = 36; b < kHeaderSize; ++b)
+    if ((flags & ~kFlagUnit) != 0)
+      return fail("byte 20", "unknown flags " + std::to_string(flags & ~kFlagUnit) + " (version 1 defines only " +
+                                 std::to_string(kFlagUnit) + ": unit)");
+    std::size_t reserved_from = kUnitOffset;
+    if (flags & kFlagUnit) {
+      float unit = 0.0f;
+      std::memcpy(&unit, bytes_.data() + kUnitOffset, 4);
+      if (!std::isfinite(unit) || !(unit > 0.0f))
+        return fail("byte " + std::to_string(kUnitOffset), "unit (metres per file unit) is not a finite number > 0");
+      unit_m_ = unit;
+      reserved_from = kUnitOffset + 4;
+    }
+    for (std::size_t b = reserved_from; b < kHeaderSize; ++b)
       if (bytes_[b] != 0) return fail("byte " + std::to_string(b), "reserved header byte is not zero");
 
     std::array<std::size_t, kSectionCount> order{};
@@ -702,7 +719,13 @@ std::vector<std::uint8_t> serialize_anima(const Asset& asset) {
   put32(8, kVersion);
   put32(12, kEndianMarker);
   put32(16, kSectionCount);
-  put32(20, 0);
+  // Metres are the default: such files keep flags 0 and stay byte-identical to older writers'.
+  if (asset.unit_m != 1.0f) {
+    put32(20, kFlagUnit);
+    std::memcpy(out.data() + kUnitOffset, &asset.unit_m, 4);
+  } else {
+    put32(20, 0);
+  }
   put64(24, file_size);
   for (std::size_t s = 0; s < kSectionCount; ++s) {
     const std::size_t e = kHeaderSize + s * kEntrySize;

@@ -427,6 +427,7 @@ class Importer {
   std::vector<mat4> rest_model_;
   std::map<unsigned, int> material_map_;
   mat4 root_fix_{1.0f};  // undoes Assimp's Collada unit scaling on the root node
+  float unit_m_ = 1.0f;  // metres per file unit (Asset::unit_m)
   std::map<std::string, int> image_map_;
 };
 
@@ -1020,6 +1021,7 @@ Result<Asset> Importer::run() {
     const std::size_t meter = unit == std::string::npos ? unit : head.find("meter=\"", unit);
     if (meter != std::string::npos && meter < head.find('>', unit)) {
       const double m = std::strtod(head.c_str() + meter + 7, nullptr);
+      if (m > 0.0 && std::isfinite(m)) unit_m_ = static_cast<float>(m);
       if (m > 0.0 && std::isfinite(m) && m != 1.0) root_fix_ = glm::scale(mat4(1.0f), vec3(static_cast<float>(1.0 / m)));
     }
   }
@@ -1050,6 +1052,20 @@ Result<Asset> Importer::run() {
   collect_nodes(scene_->mRootNode, -1, 0, mat4(1.0f));
   Asset asset;
   asset.source = file_;
+  // Units: FBX states centimetres per unit (UnitScaleFactor, default 1 = cm); CMU-style BVH
+  // offsets are in units of 1/0.45 inch; Collada's <unit meter> was read above.
+  if (ext_ == ".fbx") {
+    unit_m_ = 0.01f;
+    if (scene_->mMetaData) {
+      float f = 0.0f;
+      double d = 0.0;
+      if (scene_->mMetaData->Get("UnitScaleFactor", f) && std::isfinite(f) && f > 0.0f) unit_m_ = f / 100.0f;
+      else if (scene_->mMetaData->Get("UnitScaleFactor", d) && std::isfinite(d) && d > 0.0) unit_m_ = float(d / 100.0);
+    }
+  } else if (ext_ == ".bvh") {
+    unit_m_ = 0.05644f;
+  }
+  asset.unit_m = unit_m_;
   ANIMA_CHECK(select_joints());
   ANIMA_CHECK(build_skeleton(asset));
   ANIMA_CHECK(build_meshes(asset));

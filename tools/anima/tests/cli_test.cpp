@@ -60,7 +60,7 @@ void expect_clean_failure(const ToolRun& r, const std::string& file) {
 }
 
 TEST(Cli, EveryVerbHasHelp) {
-  for (const char* verb : {"info", "pose", "convert", "render", "demo"}) {
+  for (const char* verb : {"info", "pose", "convert", "render", "demo", "compress"}) {
     const ToolRun r = run_anima(std::string(verb) + " --help");
     EXPECT_EQ(r.exit_code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
@@ -196,6 +196,21 @@ TEST(Cli, DemoNeedsNoAssetsAndWritesItsContactSheet) {
   EXPECT_GT(w, 320);  // several frames side by side
   EXPECT_GT(h, 0);
   fs::remove_all(tmp);
+}
+
+TEST(Cli, CompressReportsARatioWithinTheBound) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const ToolRun r = run_anima("compress " + quote(path.string()) + " --error-cm 0.01 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_LE(j[0]["max_error_cm"].get<double>(), 0.01);
+  EXPECT_GT(j[0]["ratio"].get<double>(), 3.0);
+  EXPECT_LT(j[0]["compressed_bytes"].get<double>(), j[0]["raw_bytes"].get<double>());
+  // A looser bound compresses at least as well.
+  const auto loose = nlohmann::json::parse(run_anima("compress " + quote(path.string()) + " --error-cm 0.1 --json").out);
+  EXPECT_GE(loose[0]["ratio"].get<double>(), j[0]["ratio"].get<double>());
+  EXPECT_EQ(run_anima("compress " + quote(path.string()) + " --error-cm nan").exit_code, 1);
 }
 
 }  // namespace

@@ -19,6 +19,9 @@ struct Asset {
   std::vector<Clip> clips;
   std::vector<Material> materials;
   std::vector<Image> images;
+  // Metres per file unit (positions and translations stay in file units): glTF 1, FBX its
+  // UnitScaleFactor / 100, Collada its <unit meter>, CMU BVH 0.05644. Error metrics use it.
+  float unit_m = 1.0f;
 
   // Validates the skeleton's relationship to everything else: every mesh against the joint count,
   // every clip against the skeleton, material and image references in range.

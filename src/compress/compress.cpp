@@ -1,0 +1,988 @@
+#include "anima/compress/compress.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+namespace anima {
+namespace {
+
+constexpr std::uint32_t kMagic = 0x504d4341;  // "ACMP"
+constexpr std::uint32_t kLayoutVersion = 2;
+// Frames per segment: each animated track narrows its range per segment (8 bits per bound and
+// component, relative to the track range), so keys spend their bits on the segment's spread only.
+constexpr std::uint32_t kSegmentFrames = 16;
+constexpr std::uint32_t kSegmentBytes = 6;
+constexpr std::uint8_t kSegmented = 0x80;  // AnimTrack::type flag: the track has segment bounds
+constexpr std::uint8_t kAllKept = 0x40;    // AnimTrack::type flag: every grid key kept, no bitset
+// Bounds of a track without segments: the whole track range.
+constexpr std::uint8_t kFullRange[kSegmentBytes] = {0, 0, 0, 255, 255, 255};
+constexpr std::uint32_t kMaxSamples = 65535;
+constexpr std::uint64_t kMaxCells = 4u << 20;  // samples x joints the builder accepts (~1 GB)
+constexpr int kRawBits = 32;
+
+enum TrackType : std::uint8_t { kT = 0, kR = 1, kS = 2 };
+enum TrackKind : std::uint8_t { kDefault = 0, kConstant = 1, kAnimated = 2 };
+
+struct Header {
+  std::uint32_t magic, version, joint_count, sample_count;
+  float sample_rate, duration;
+  std::uint32_t name_len, const_count, anim_count, words_per_track;
+  std::uint32_t segments_per_track;
+  std::uint32_t off_kinds, off_const, off_anim, off_bitsets, off_ranks, off_segs, off_stream, total;
+};
+
+// Keys of animated track i start in the stream where track i - 1's end: sample() walks the
+// tracks in order anyway, so no per-track offset is stored.
+struct AnimTrack {
+  std::uint16_t kept;
+  std::uint8_t bits;
+  std::uint8_t type;
+  float min[3];
+  float ext[3];
+};
+static_assert(sizeof(AnimTrack) == 28);
+
+// ---- quantization shared by builder and sampler (the builder evaluates what sample decodes) ----
+
+inline std::uint32_t max_code(int bits) { return bits >= 32 ? 0xffffffffu : ((1u << bits) - 1u); }
+
+inline std::uint32_t quantize(float v, float mn, float ext, int bits) {
+  if (bits == kRawBits) return std::bit_cast<std::uint32_t>(v);
+  if (!(ext > 0.0f)) return 0;
+  const double q = std::round((double(v) - mn) / ext * max_code(bits));
+  return std::uint32_t(std::clamp(q, 0.0, double(max_code(bits))));
+}
+
+// 1 / (2^bits - 1): a table so that decoding multiplies instead of dividing.
+struct InverseSteps {
+  float v[33];
+  constexpr InverseSteps() : v{} {
+    for (int b = 1; b < 32; ++b) v[b] = 1.0f / float((1u << b) - 1u);
+  }
+};
+constexpr InverseSteps kInverseSteps;
+
+inline float dequantize(std::uint32_t code, float mn, float ext, int bits) {
+  if (bits == kRawBits) return std::bit_cast<float>(code);
+  return mn + float(code) * (ext * kInverseSteps.v[bits]);
+}
+
+// Smallest-three: drop the largest |component| (made positive), keep the other three in order.
+inline int largest_index(const quat& q) {
+  const float a[4] = {std::abs(q.x), std::abs(q.y), std::abs(q.z), std::abs(q.w)};
+  int best = 0;
+  for (int i = 1; i < 4; ++i)
+    if (a[i] > a[best]) best = i;
+  return best;
+}
+
+inline void smallest_three(const quat& q, int largest, float out[3]) {
+  const float c[4] = {q.x, q.y, q.z, q.w};
+  const float sign = c[largest] < 0.0f ? -1.0f : 1.0f;
+  int k = 0;
+  for (int i = 0; i < 4; ++i)
+    if (i != largest) out[k++] = c[i] * sign;
+}
+
+inline quat from_smallest_three(int largest, const float s[3]) {
+  float c[4];
+  int k = 0;
+  float sum = 0.0f;
+  for (int i = 0; i < 4; ++i)
+    if (i != largest) {
+      c[i] = s[k++];
+      sum += c[i] * c[i];
+    }
+  // Unit length by construction unless quantization pushed the three past 1: renormalize then only.
+  c[largest] = std::sqrt(std::max(0.0f, 1.0f - sum));
+  const quat q(c[3], c[0], c[1], c[2]);
+  return sum > 1.0f ? q * (1.0f / std::sqrt(sum)) : q;
+}
+
+inline quat from_xyz_positive_w(const float v[3]) {
+  const float w = std::sqrt(std::max(0.0f, 1.0f - v[0] * v[0] - v[1] * v[1] - v[2] * v[2]));
+  return glm::normalize(quat(w, v[0], v[1], v[2]));
+}
+
+inline quat nlerp(const quat& a, const quat& b, float t) {
+  const float d = glm::dot(a, b);
+  const quat bb = d < 0.0f ? -b : b;
+  const quat q(a.w + (bb.w - a.w) * t, a.x + (bb.x - a.x) * t, a.y + (bb.y - a.y) * t, a.z + (bb.z - a.z) * t);
+  return q * (1.0f / std::sqrt(glm::dot(q, q)));
+}
+
+// ---- bit stream ----
+
+inline std::uint64_t read_bits(const std::uint8_t* stream, std::uint64_t bit, int count) {
+  std::uint64_t word;
+  std::memcpy(&word, stream + (bit >> 3), 8);
+  word >>= (bit & 7);
+  return count >= 64 ? word : (word & ((std::uint64_t(1) << count) - 1));
+}
+
+struct BitWriter {
+  std::vector<std::uint8_t> bytes;
+  std::uint64_t bit = 0;
+  void put(std::uint64_t value, int count) {
+    for (int i = 0; i < count; ++i, ++bit) {
+      if ((bit >> 3) >= bytes.size()) bytes.push_back(0);
+      if ((value >> i) & 1u) bytes[bit >> 3] |= std::uint8_t(1u << (bit & 7));
+    }
+  }
+};
+
+inline int key_bits(int type, int bits) { return 3 * bits + (type == kR ? 2 : 0); }
+
+// Range of component c inside a segment: [lo, lo + ext], from the segment's two 8-bit bounds.
+inline void segment_range(const float mn[3], const float ext[3], const std::uint8_t* seg, int c, float& lo, float& e) {
+  const float step = ext[c] * (1.0f / 255.0f);
+  lo = mn[c] + float(seg[c]) * step;
+  e = float(seg[3 + c]) * step;
+}
+
+// Decoded key `rank` (at grid frame `frame`) of an animated track; `segs` are its segment bounds.
+inline vec3 decode_vec(const std::uint8_t* stream, std::uint64_t base, const std::uint8_t* segs, const AnimTrack& a,
+                       std::uint32_t rank, std::uint32_t frame) {
+  const std::uint64_t at = base + std::uint64_t(rank) * key_bits(a.type & 3, a.bits);
+  const std::uint8_t* seg = (a.type & kSegmented) ? segs + (frame / kSegmentFrames) * kSegmentBytes : kFullRange;
+  vec3 v;
+  for (int c = 0; c < 3; ++c) {
+    float lo, e;
+    segment_range(a.min, a.ext, seg, c, lo, e);
+    v[c] = dequantize(std::uint32_t(read_bits(stream, at + std::uint64_t(c) * a.bits, a.bits)), lo, e, a.bits);
+  }
+  return v;
+}
+
+inline quat decode_quat(const std::uint8_t* stream, std::uint64_t base, const std::uint8_t* segs, const AnimTrack& a,
+                        std::uint32_t rank, std::uint32_t frame) {
+  const std::uint64_t at = base + std::uint64_t(rank) * key_bits(kR, a.bits);
+  const std::uint8_t* seg = (a.type & kSegmented) ? segs + (frame / kSegmentFrames) * kSegmentBytes : kFullRange;
+  const int largest = int(read_bits(stream, at, 2));
+  float s[3];
+  for (int c = 0; c < 3; ++c) {
+    float lo, e;
+    segment_range(a.min, a.ext, seg, c, lo, e);
+    s[c] = dequantize(std::uint32_t(read_bits(stream, at + 2 + std::uint64_t(c) * a.bits, a.bits)), lo, e, a.bits);
+  }
+  return from_smallest_three(largest, s);
+}
+
+const Header& header(const std::uint8_t* d) { return *reinterpret_cast<const Header*>(d); }
+
+// ---- affine helpers for the builder's metric ----
+
+struct Affine {
+  glm::mat3 m{1.0f};  // rotation * scale
+  vec3 t{0.0f};
+};
+
+inline Affine to_affine(const Transform& x) {
+  Affine a;
+  a.m = glm::mat3_cast(x.rotation);
+  a.m[0] *= x.scale.x;
+  a.m[1] *= x.scale.y;
+  a.m[2] *= x.scale.z;
+  a.t = x.translation;
+  return a;
+}
+
+inline Affine mul(const Affine& a, const Affine& b) { return {a.m * b.m, a.m * b.t + a.t}; }
+
+// Largest displacement of the three virtual vertices (origin + d * column).
+inline float vertex_error(const Affine& a, const Affine& b, float d) {
+  const vec3 dt = a.t - b.t;
+  float e = 0.0f;
+  for (int c = 0; c < 3; ++c) e = std::max(e, glm::length(dt + d * (a.m[c] - b.m[c])));
+  return e;
+}
+
+inline float vertex_error(const mat4& a, const mat4& b, float d) {
+  const vec3 dt = vec3(a[3]) - vec3(b[3]);
+  float e = 0.0f;
+  for (int c = 0; c < 3; ++c) e = std::max(e, glm::length(dt + d * (vec3(a[c]) - vec3(b[c]))));
+  return e;
+}
+
+Status check_options(const compress::Options& o) {
+  auto bad = [](float v) { return !std::isfinite(v) || !(v > 0.0f); };
+  if (bad(o.error_cm)) return make_error("error bound must be a finite number > 0 cm, got " + std::to_string(o.error_cm), "error_cm");
+  if (bad(o.unit_m)) return make_error("unit must be a finite number > 0 m, got " + std::to_string(o.unit_m), "unit_m");
+  if (bad(o.vertex_distance_cm))
+    return make_error("virtual vertex distance must be finite and > 0 cm", "vertex_distance_cm");
+  if (!std::isfinite(o.sample_rate_hz) || o.sample_rate_hz < 0.0f || o.sample_rate_hz > 10000.0f)
+    return make_error("sample rate must be 0 (auto) or in (0, 10000] Hz", "sample_rate_hz");
+  return ok();
+}
+
+template <class V>
+void add_intervals(const Keyframes<V>& k, std::vector<float>& out) {
+  for (std::size_t i = 1; i < k.times.size(); ++i) out.push_back(k.times[i] - k.times[i - 1]);
+}
+
+template <class V>
+void add_times(const Keyframes<V>& k, std::vector<float>& out) {
+  out.insert(out.end(), k.times.begin(), k.times.end());
+}
+
+// The source's frame rate: the lowest common rate whose frames carry (nearly) every key time.
+// Sparse exports (keys on every other frame, a few off-frame keys) still land on their real rate
+// that way, where the key spacing alone would say half of it. Keys off any common grid: the
+// lowest common rate at or above both 30 Hz and the median key rate.
+float source_rate(const Clip& clip) {
+  static constexpr float kRates[] = {24, 25, 30, 48, 50, 60, 90, 100, 120, 240};
+  std::vector<float> times, intervals;
+  for (const JointTrack& t : clip.joints) {
+    add_times(t.translation, times);
+    add_times(t.rotation, times);
+    add_times(t.scale, times);
+    add_intervals(t.translation, intervals);
+    add_intervals(t.rotation, intervals);
+    add_intervals(t.scale, intervals);
+  }
+  if (intervals.empty()) return 30.0f;
+  for (float r : kRates) {
+    std::size_t on = 0;
+    for (float t : times) on += std::abs(double(t) * r - std::round(double(t) * r)) < 0.01;
+    if (double(on) >= 0.99 * double(times.size())) return r;
+  }
+  std::nth_element(intervals.begin(), intervals.begin() + std::ptrdiff_t(intervals.size() / 2), intervals.end());
+  const float median_rate = 1.0f / intervals[intervals.size() / 2];
+  for (float r : kRates)  // 1% slack: "Frame Time: 0.008333" is 120 Hz, not 120.005
+    if (r >= 30.0f && r >= 0.99f * median_rate) return r;
+  return 240.0f;
+}
+
+
+// ---- builder ----
+
+// One track being decided: its kind, and for animated tracks the dequantized value of every
+// grid key (valid where kept) plus the integer codes written out at the end.
+struct TrackState {
+  TrackKind kind = kAnimated;
+  int bits = kRawBits;
+  float mn[3] = {0, 0, 0}, ext[3] = {0, 0, 0};
+  vec3 constant_v{0.0f};
+  quat constant_q{1, 0, 0, 0};
+  std::vector<std::uint8_t> kept;    // per grid frame
+  std::vector<vec3> vdec;            // decoded translation / scale per frame
+  std::vector<quat> qdec;            // decoded rotation per frame
+  std::vector<std::uint32_t> codes;  // 3 per frame (+ largest index for rotations in codes_idx)
+  std::vector<std::uint8_t> largest;
+  std::vector<std::uint8_t> segs;    // kSegmentBytes per segment
+  bool segmented = false;
+};
+
+class Builder {
+ public:
+  Builder(const Clip& clip, const Skeleton& skel, const compress::Options& o, float bound_units, float d_units,
+          std::uint32_t n, float rate)
+      : clip_(clip), skel_(skel), opt_(o), bound_(bound_units), d_(d_units), n_(n), rate_(rate),
+        j_count_(skel.joint_count()) {}
+
+  void resample() {
+    raw_local_.resize(std::size_t(n_) * j_count_);
+    raw_aff_.resize(raw_local_.size());
+    raw_model_.resize(raw_local_.size());
+    comp_model_.resize(raw_local_.size());
+    for (std::uint32_t f = 0; f < n_; ++f) {
+      std::span<Transform> loc(&raw_local_[std::size_t(f) * j_count_], j_count_);
+      (void)clip::sample(clip_, skel_, time_of(f), loc);
+      for (std::size_t j = 0; j < j_count_; ++j) {
+        Transform& x = loc[j];
+        x.rotation = glm::normalize(x.rotation);
+        raw_aff_[idx(f, j)] = to_affine(x);
+        const int p = skel_.parent(j);
+        raw_model_[idx(f, j)] = p < 0 ? raw_aff_[idx(f, j)] : mul(raw_model_[idx(f, std::size_t(p))], raw_aff_[idx(f, j)]);
+      }
+    }
+    // Subtrees (descendants in increasing index order) and levels / heights for the budget split.
+    subtree_.assign(j_count_, {});
+    level_.assign(j_count_, 0);
+    height_.assign(j_count_, 0);
+    for (std::size_t j = 0; j < j_count_; ++j) {
+      const int p = skel_.parent(j);
+      if (p >= 0) level_[j] = level_[std::size_t(p)] + 1;
+    }
+    for (std::size_t j = j_count_; j-- > 0;) {
+      for (int a = skel_.parent(j), below = 1; a >= 0; a = skel_.parent(std::size_t(a)), ++below) {
+        subtree_[std::size_t(a)].push_back(std::uint32_t(j));
+        height_[std::size_t(a)] = std::max(height_[std::size_t(a)], below);
+      }
+    }
+    for (auto& s : subtree_) std::reverse(s.begin(), s.end());
+    tmp_.resize(j_count_);
+  }
+
+  float time_of(std::uint32_t f) const {
+    return n_ <= 1 ? 0.0f : (f == n_ - 1 ? clip_.duration_s : float(f) / rate_);
+  }
+
+  // Decides every track, joint by joint from the root down.
+  void build(float bound_scale) {
+    tracks_.assign(j_count_ * 3, {});
+    for (std::size_t j = 0; j < j_count_; ++j) decide_joint(j, bound_scale);
+  }
+
+  std::vector<TrackState> tracks_;
+
+  const std::vector<Transform>& raw_local() const { return raw_local_; }
+
+ private:
+  std::size_t idx(std::uint32_t f, std::size_t j) const { return std::size_t(f) * j_count_ + j; }
+
+  // Local transform of joint j at frame f under the current states of its three tracks.
+  Transform local_at(std::size_t j, std::uint32_t f) const {
+    Transform x;
+    const Transform& rest = skel_.rest_pose()[j];
+    const TrackState* s = &tracks_[j * 3];
+    x.translation = vec_at(s[kT], f, rest.translation, raw_local_[idx(f, j)].translation);
+    x.rotation = quat_at(s[kR], f, rest.rotation, raw_local_[idx(f, j)].rotation);
+    x.scale = vec_at(s[kS], f, rest.scale, raw_local_[idx(f, j)].scale);
+    return x;
+  }
+
+  // Neighbouring kept keys of frame f (f itself when kept).
+  void neighbours(const TrackState& s, std::uint32_t f, std::uint32_t& a, std::uint32_t& b) const {
+    a = f;
+    while (!s.kept[a]) --a;
+    b = f;
+    while (!s.kept[b]) ++b;
+  }
+
+  vec3 vec_at(const TrackState& s, std::uint32_t f, const vec3& rest, const vec3& raw) const {
+    if (s.kind == kDefault) return rest;
+    if (s.kind == kConstant) return s.constant_v;
+    if (s.vdec.empty()) return raw;
+    std::uint32_t a, b;
+    neighbours(s, f, a, b);
+    if (a == b) return s.vdec[a];
+    const float t = float(f - a) / float(b - a);
+    return s.vdec[a] + (s.vdec[b] - s.vdec[a]) * t;
+  }
+
+  quat quat_at(const TrackState& s, std::uint32_t f, const quat& rest, const quat& raw) const {
+    if (s.kind == kDefault) return rest;
+    if (s.kind == kConstant) return s.constant_q;
+    if (s.qdec.empty()) return raw;
+    std::uint32_t a, b;
+    neighbours(s, f, a, b);
+    if (a == b) return s.qdec[a];
+    return nlerp(s.qdec[a], s.qdec[b], float(f - a) / float(b - a));
+  }
+
+  // Max error over joint j's subtree for frames [f0, f1] with j under its current state,
+  // ancestors compressed, descendants raw. Stops early once above `limit`.
+  float subtree_error(std::size_t j, std::uint32_t f0, std::uint32_t f1, float limit) {
+    float worst = 0.0f;
+    const int p = skel_.parent(j);
+    for (std::uint32_t f = f0; f <= f1; ++f) {
+      const Affine lj = to_affine(local_at(j, f));
+      tmp_[j] = p < 0 ? lj : mul(comp_model_[idx(f, std::size_t(p))], lj);
+      worst = std::max(worst, vertex_error(tmp_[j], raw_model_[idx(f, j)], d_));
+      for (std::uint32_t k : subtree_[j]) {
+        tmp_[k] = mul(tmp_[std::size_t(skel_.parent(k))], raw_aff_[idx(f, k)]);
+        worst = std::max(worst, vertex_error(tmp_[k], raw_model_[idx(f, k)], d_));
+      }
+      if (worst > limit) return worst;
+    }
+    return worst;
+  }
+
+  float full_error(std::size_t j, float limit) { return subtree_error(j, 0, n_ - 1, limit); }
+
+  // Quantizes an animated track at `bits` (all keys kept), filling the decoded values.
+  void quantize_track(std::size_t j, int type, int bits) {
+    TrackState& s = tracks_[j * 3 + type];
+    s.bits = bits;
+    s.codes.assign(std::size_t(n_) * 3, 0);
+    if (type == kR) {
+      s.largest.assign(n_, 0);
+      s.qdec.resize(n_);
+      std::vector<float> st(std::size_t(n_) * 3);
+      for (std::uint32_t f = 0; f < n_; ++f) {
+        const quat& q = raw_local_[idx(f, j)].rotation;
+        s.largest[f] = std::uint8_t(largest_index(q));
+        smallest_three(q, s.largest[f], &st[std::size_t(f) * 3]);
+      }
+      range(st, s);
+      for (std::uint32_t f = 0; f < n_; ++f) {
+        float v[3];
+        for (int c = 0; c < 3; ++c) {
+          float lo, e;
+          segment_range(s.mn, s.ext, &s.segs[(f / kSegmentFrames) * kSegmentBytes], c, lo, e);
+          s.codes[f * 3 + c] = quantize(st[f * 3 + c], lo, e, bits);
+          v[c] = dequantize(s.codes[f * 3 + c], lo, e, bits);
+        }
+        s.qdec[f] = from_smallest_three(s.largest[f], v);
+      }
+    } else {
+      s.vdec.resize(n_);
+      std::vector<float> st(std::size_t(n_) * 3);
+      for (std::uint32_t f = 0; f < n_; ++f) {
+        const vec3& v = type == kT ? raw_local_[idx(f, j)].translation : raw_local_[idx(f, j)].scale;
+        for (int c = 0; c < 3; ++c) st[f * 3 + c] = v[c];
+      }
+      range(st, s);
+      for (std::uint32_t f = 0; f < n_; ++f)
+        for (int c = 0; c < 3; ++c) {
+          float lo, e;
+          segment_range(s.mn, s.ext, &s.segs[(f / kSegmentFrames) * kSegmentBytes], c, lo, e);
+          s.codes[f * 3 + c] = quantize(st[f * 3 + c], lo, e, bits);
+          s.vdec[f][c] = dequantize(s.codes[f * 3 + c], lo, e, bits);
+        }
+    }
+  }
+
+  void range(const std::vector<float>& st, TrackState& s) const {
+    for (int c = 0; c < 3; ++c) {
+      float lo = st[c], hi = st[c];
+      for (std::uint32_t f = 0; f < n_; ++f) {
+        lo = std::min(lo, st[f * 3 + c]);
+        hi = std::max(hi, st[f * 3 + c]);
+      }
+      s.mn[c] = lo;
+      s.ext[c] = hi - lo;
+    }
+    // Segment bounds: rounded outwards to the 8-bit grid of the track range.
+    const std::uint32_t segments = (n_ + kSegmentFrames - 1) / kSegmentFrames;
+    s.segs.clear();
+    for (std::uint32_t g = 0; g < segments; ++g) s.segs.insert(s.segs.end(), kFullRange, kFullRange + kSegmentBytes);
+    for (std::uint32_t g = 0; s.segmented && g < segments; ++g) {
+      for (int c = 0; c < 3; ++c) {
+        if (!(s.ext[c] > 0.0f)) continue;
+        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+        for (std::uint32_t f = g * kSegmentFrames; f < std::min(n_, (g + 1) * kSegmentFrames); ++f) {
+          lo = std::min(lo, st[f * 3 + c]);
+          hi = std::max(hi, st[f * 3 + c]);
+        }
+        const double a = std::floor((double(lo) - s.mn[c]) / s.ext[c] * 255.0);
+        const double b = std::ceil((double(hi) - s.mn[c]) / s.ext[c] * 255.0);
+        const int qa = int(std::clamp(a, 0.0, 255.0));
+        const int qb = int(std::clamp(b, double(qa), 255.0));
+        std::uint8_t* seg = &s.segs[std::size_t(g) * kSegmentBytes];
+        seg[c] = std::uint8_t(qa);
+        seg[3 + c] = std::uint8_t(qb - qa);
+      }
+    }
+  }
+
+  static std::size_t track_bytes(const TrackState& s, int type, std::uint32_t n) {
+    if (s.kind == kDefault) return 0;
+    if (s.kind == kConstant) return 12;
+    std::size_t kept = 0;
+    for (auto k : s.kept) kept += k;
+    const std::size_t words = (n + 63) / 64;
+    const std::size_t segments = (n + kSegmentFrames - 1) / kSegmentFrames;
+    const bool all = kept == n;
+    return sizeof(AnimTrack) + (all ? 0 : words * 10) + (s.segmented ? segments * kSegmentBytes : 0) + (kept * std::size_t(key_bits(type, s.bits)) + 7) / 8;
+  }
+
+  void decide_joint(std::size_t j, float bound_scale) {
+    // Budget: a joint at level L whose subtree is H levels deep may bring its subtree's error up
+    // to sqrt((L + 1) / (L + H + 1)) of the bound, leaving the rest to the joints below it (the
+    // square root favours ancestors, whose errors are the most expensive to avoid; measured
+    // 2-4% smaller than the linear split on the pab and CMU clips).
+    const float limit = bound_ * bound_scale * std::sqrt(float(level_[j] + 1) / float(level_[j] + height_[j] + 1));
+    TrackState* s = &tracks_[j * 3];
+    const JointTrack& raw = clip_.joints[j];
+    for (int t = 0; t < 3; ++t) {
+      s[t] = {};
+      s[t].kept.assign(n_, 1);
+    }
+    // Tracks the raw clip leaves empty hold the rest pose: exactly representable.
+    if (raw.translation.empty()) s[kT].kind = kDefault;
+    if (raw.rotation.empty()) s[kR].kind = kDefault;
+    if (raw.scale.empty()) s[kS].kind = kDefault;
+
+    // 1. Default, then constant (first-frame value, stored as floats), one track at a time.
+    const int order[3] = {kR, kT, kS};
+    for (int t : order) {
+      if (s[t].kind != kAnimated) continue;
+      TrackState saved = s[t];
+      s[t].kind = kDefault;
+      if (full_error(j, limit) <= limit) continue;
+      s[t].kind = kConstant;
+      if (t == kR) {
+        quat q = raw_local_[idx(0, j)].rotation;
+        if (q.w < 0.0f) q = -q;
+        const float v[3] = {q.x, q.y, q.z};
+        s[t].constant_q = from_xyz_positive_w(v);
+      } else {
+        s[t].constant_v = t == kT ? raw_local_[idx(0, j)].translation : raw_local_[idx(0, j)].scale;
+      }
+      if (full_error(j, limit) <= limit) continue;
+      s[t] = std::move(saved);
+    }
+
+    // 2. + 3. Quantize, then remove keys; try a few splits of the budget between the two and
+    // keep the smallest.
+    bool any_animated = false;
+    for (int t = 0; t < 3; ++t) any_animated |= s[t].kind == kAnimated;
+    if (!any_animated) {
+      commit(j);
+      return;
+    }
+    const float base = full_error(j, limit);
+    TrackState best[3];
+    std::size_t best_bytes = SIZE_MAX;
+    for (int variant = 0; variant < 6; ++variant) {
+      const float beta = (variant % 3 == 0) ? 0.35f : (variant % 3 == 1 ? 0.7f : 1.0f);
+      for (int t = 0; t < 3; ++t) s[t].segmented = variant >= 3;
+      if (variant >= 3 && n_ <= kSegmentFrames) break;  // one segment: the track range already is its range
+      const float qlimit = base + (limit - base) * beta;
+      choose_bits(j, qlimit);
+      reduce_keys(j, limit);
+      // Removing a few keys can cost more (the kept-key bitset) than it saves: put them back
+      // when that is smaller and still verified.
+      for (int t = 0; t < 3; ++t) {
+        if (s[t].kind != kAnimated) continue;
+        std::vector<std::uint8_t> reduced = s[t].kept;
+        const std::size_t reduced_bytes = track_bytes(s[t], t, n_);
+        s[t].kept.assign(n_, 1);
+        if (track_bytes(s[t], t, n_) >= reduced_bytes || full_error(j, limit) > limit) s[t].kept = std::move(reduced);
+      }
+      std::size_t bytes = 0;
+      for (int t = 0; t < 3; ++t) bytes += track_bytes(s[t], t, n_);
+      if (bytes < best_bytes) {
+        best_bytes = bytes;
+        for (int t = 0; t < 3; ++t) best[t] = s[t];
+      }
+      for (int t = 0; t < 3; ++t)
+        if (s[t].kind == kAnimated) {
+          s[t].kept.assign(n_, 1);
+          s[t].vdec.clear();
+          s[t].qdec.clear();
+        }
+    }
+    for (int t = 0; t < 3; ++t) s[t] = std::move(best[t]);
+    commit(j);
+  }
+
+  static constexpr int kBitRates[] = {3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, kRawBits};
+  static constexpr int kRateCount = int(sizeof(kBitRates) / sizeof(int));
+
+  void choose_bits(std::size_t j, float qlimit) {
+    TrackState* s = &tracks_[j * 3];
+    auto set_all = [&](int ri) {
+      for (int t = 0; t < 3; ++t)
+        if (s[t].kind == kAnimated) quantize_track(j, t, kBitRates[ri]);
+    };
+    // Common rate by binary search (error falls with bits, rechecked below), then lower each
+    // track on its own while the joint still meets the limit.
+    int lo = 0, hi = kRateCount - 1;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      set_all(mid);
+      if (full_error(j, qlimit) <= qlimit) hi = mid;
+      else lo = mid + 1;
+    }
+    set_all(lo);
+    int rate[3] = {lo, lo, lo};
+    while (full_error(j, qlimit) > qlimit && rate[0] < kRateCount - 1) {
+      for (int t = 0; t < 3; ++t) rate[t] = std::min(rate[t] + 1, kRateCount - 1);
+      set_all(rate[0]);
+    }
+    for (int t : {kR, kT, kS}) {
+      if (s[t].kind != kAnimated) continue;
+      while (rate[t] > 0) {
+        quantize_track(j, t, kBitRates[rate[t] - 1]);
+        if (full_error(j, qlimit) > qlimit) {
+          quantize_track(j, t, kBitRates[rate[t]]);
+          break;
+        }
+        --rate[t];
+      }
+    }
+  }
+
+  // Greedy key removal, left to right per track: a key goes when interpolating its neighbours
+  // keeps the subtree within the limit on every frame the change touches.
+  void reduce_keys(std::size_t j, float limit) {
+    constexpr std::uint32_t kMaxGap = 255;
+    TrackState* s = &tracks_[j * 3];
+    for (int t : {kR, kT, kS}) {
+      if (s[t].kind != kAnimated || n_ < 3) continue;
+      std::uint32_t prev = 0;
+      for (std::uint32_t f = 1; f + 1 < n_; ++f) {
+        if (f + 1 - prev > kMaxGap) {
+          prev = f;
+          continue;
+        }
+        s[t].kept[f] = 0;
+        if (subtree_error(j, prev + 1, f, limit) > limit) {
+          s[t].kept[f] = 1;
+          prev = f;
+        }
+      }
+    }
+  }
+
+  void commit(std::size_t j) {
+    const int p = skel_.parent(j);
+    for (std::uint32_t f = 0; f < n_; ++f) {
+      const Affine lj = to_affine(local_at(j, f));
+      comp_model_[idx(f, j)] = p < 0 ? lj : mul(comp_model_[idx(f, std::size_t(p))], lj);
+    }
+  }
+
+  const Clip& clip_;
+  const Skeleton& skel_;
+  compress::Options opt_;
+  float bound_, d_;
+  std::uint32_t n_;
+  float rate_;
+  std::size_t j_count_;
+  std::vector<Transform> raw_local_;
+  std::vector<Affine> raw_aff_, raw_model_, comp_model_, tmp_;
+  std::vector<std::vector<std::uint32_t>> subtree_;
+  std::vector<int> level_, height_;
+};
+
+std::size_t align8(std::size_t v) { return (v + 7) & ~std::size_t(7); }
+
+CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks, std::uint32_t joints,
+                         std::uint32_t n, float rate) {
+  std::vector<float> consts;
+  std::vector<AnimTrack> anims;
+  std::vector<std::uint64_t> bitsets;
+  std::vector<std::uint16_t> ranks;
+  std::vector<std::uint8_t> kinds, segs;
+  BitWriter stream;
+  const std::uint32_t words = (n + 63) / 64;
+  for (std::size_t i = 0; i < tracks.size(); ++i) {
+    const TrackState& s = tracks[i];
+    const int type = int(i % 3);
+    kinds.push_back(s.kind);
+    if (s.kind == kConstant) {
+      if (type == kR) {
+        quat q = s.constant_q;
+        consts.insert(consts.end(), {q.x, q.y, q.z});
+      } else {
+        consts.insert(consts.end(), {s.constant_v.x, s.constant_v.y, s.constant_v.z});
+      }
+    } else if (s.kind == kAnimated) {
+      AnimTrack a{};
+      a.bits = std::uint8_t(s.bits);
+      a.type = std::uint8_t(type | (s.segmented ? kSegmented : 0));
+      for (int c = 0; c < 3; ++c) {
+        a.min[c] = s.mn[c];
+        a.ext[c] = s.ext[c];
+      }
+      std::uint32_t kept = 0;
+      const bool all = std::all_of(s.kept.begin(), s.kept.end(), [](std::uint8_t k) { return k != 0; });
+      if (all) a.type |= kAllKept;
+      const std::size_t first_word = bitsets.size();
+      if (!all) bitsets.resize(first_word + words, 0);
+      for (std::uint32_t f = 0; f < n; ++f) {
+        if (!s.kept[f]) continue;
+        if (!all) bitsets[first_word + f / 64] |= std::uint64_t(1) << (f % 64);
+        if (type == kR) stream.put(s.largest[f], 2);
+        for (int c = 0; c < 3; ++c) stream.put(s.codes[f * 3 + c], s.bits);
+        ++kept;
+      }
+      std::uint16_t before = 0;
+      for (std::uint32_t w = 0; !all && w < words; ++w) {
+        ranks.push_back(before);
+        before = std::uint16_t(before + std::popcount(bitsets[first_word + w]));
+      }
+      a.kept = std::uint16_t(kept);
+      anims.push_back(a);
+      if (s.segmented) segs.insert(segs.end(), s.segs.begin(), s.segs.end());
+    }
+  }
+  Header h{};
+  h.magic = kMagic;
+  h.version = kLayoutVersion;
+  h.joint_count = joints;
+  h.sample_count = n;
+  h.sample_rate = rate;
+  h.duration = clip.duration_s;
+  h.name_len = std::uint32_t(clip.name.size());
+  h.const_count = std::uint32_t(consts.size() / 3);
+  h.anim_count = std::uint32_t(anims.size());
+  h.words_per_track = words;
+  h.segments_per_track = (n + kSegmentFrames - 1) / kSegmentFrames;
+  std::size_t at = sizeof(Header) + clip.name.size();
+  h.off_kinds = std::uint32_t(at);
+  at = align8(at + kinds.size());
+  h.off_const = std::uint32_t(at);
+  at = align8(at + consts.size() * 4);
+  h.off_anim = std::uint32_t(at);
+  at = align8(at + anims.size() * sizeof(AnimTrack));
+  h.off_bitsets = std::uint32_t(at);
+  at += bitsets.size() * 8;
+  h.off_ranks = std::uint32_t(at);
+  at += ranks.size() * 2;
+  h.off_segs = std::uint32_t(at);
+  at += segs.size();
+  h.off_stream = std::uint32_t(at);
+  at += stream.bytes.size() + 8;  // 8 bytes of slack: read_bits loads whole words
+  h.total = std::uint32_t(at);
+  auto data = std::make_unique<std::uint8_t[]>(at);
+  std::memset(data.get(), 0, at);
+  std::memcpy(data.get(), &h, sizeof h);
+  std::memcpy(data.get() + sizeof h, clip.name.data(), clip.name.size());
+  std::memcpy(data.get() + h.off_kinds, kinds.data(), kinds.size());
+  if (!consts.empty()) std::memcpy(data.get() + h.off_const, consts.data(), consts.size() * 4);
+  if (!anims.empty()) std::memcpy(data.get() + h.off_anim, anims.data(), anims.size() * sizeof(AnimTrack));
+  if (!bitsets.empty()) std::memcpy(data.get() + h.off_bitsets, bitsets.data(), bitsets.size() * 8);
+  if (!ranks.empty()) std::memcpy(data.get() + h.off_ranks, ranks.data(), ranks.size() * 2);
+  if (!segs.empty()) std::memcpy(data.get() + h.off_segs, segs.data(), segs.size());
+  if (!stream.bytes.empty()) std::memcpy(data.get() + h.off_stream, stream.bytes.data(), stream.bytes.size());
+  return CompressedClip::adopt(std::move(data), at);
+}
+
+}  // namespace
+
+// ---- CompressedClip ----
+
+void SamplingContext::bind(const CompressedClip& clip) {
+  clip_ = clip.empty() ? nullptr : clip.bytes().data();
+  cursors_.assign(clip.empty() ? 0 : header(clip_).anim_count, Cursor{});
+}
+
+CompressedClip CompressedClip::adopt(std::unique_ptr<std::uint8_t[]> data, std::size_t size) {
+  CompressedClip c;
+  c.data_ = std::move(data);
+  c.size_ = size;
+  return c;
+}
+
+std::string_view CompressedClip::name() const {
+  if (empty()) return {};
+  return {reinterpret_cast<const char*>(data_.get()) + sizeof(Header), header(data_.get()).name_len};
+}
+float CompressedClip::duration_s() const { return empty() ? 0.0f : header(data_.get()).duration; }
+float CompressedClip::sample_rate_hz() const { return empty() ? 0.0f : header(data_.get()).sample_rate; }
+std::uint32_t CompressedClip::sample_count() const { return empty() ? 0 : header(data_.get()).sample_count; }
+std::uint32_t CompressedClip::joint_count() const { return empty() ? 0 : header(data_.get()).joint_count; }
+
+CompressedClip::Stats CompressedClip::stats() const {
+  Stats st;
+  if (empty()) return st;
+  const Header& h = header(data_.get());
+  const std::uint8_t* kinds = data_.get() + h.off_kinds;
+  for (std::uint32_t i = 0; i < h.joint_count * 3; ++i) {
+    if (kinds[i] == kDefault) ++st.default_tracks;
+    else if (kinds[i] == kConstant) ++st.constant_tracks;
+    else ++st.animated_tracks;
+  }
+  const auto* anims = reinterpret_cast<const AnimTrack*>(data_.get() + h.off_anim);
+  double bits = 0;
+  for (std::uint32_t a = 0; a < h.anim_count; ++a) {
+    st.kept_keys += anims[a].kept;
+    bits += anims[a].bits;
+  }
+  st.grid_keys = std::uint64_t(h.anim_count) * h.sample_count;
+  st.mean_bits = h.anim_count ? float(bits / h.anim_count) : 0.0f;
+  return st;
+}
+
+namespace compress {
+
+Result<CompressedClip> compress_clip(const Clip& clip, const Skeleton& skeleton, const Options& options) {
+  const std::string where = "clip '" + clip.name + "'";
+  if (auto s = check_options(options); !s) return s.error();
+  if (auto s = clip.validate(skeleton); !s) return s.error();
+  if (clip.key_count() == 0) return make_error("clip has no keys: nothing to compress", where);
+  if (!std::isfinite(clip.duration_s) || clip.duration_s < 0.0f)
+    return make_error("duration is not a finite number >= 0", where);
+
+  float rate = options.sample_rate_hz;
+  if (rate == 0.0f) rate = source_rate(clip);
+  const double frames = std::round(double(clip.duration_s) * rate);
+  if (frames + 1 > kMaxSamples)
+    return make_error("clip needs " + std::to_string(std::uint64_t(frames + 1)) + " samples at " +
+                          std::to_string(rate) + " Hz, more than the " + std::to_string(kMaxSamples) + " supported",
+                      where);
+  const std::uint32_t n = std::uint32_t(frames) + 1;
+  // The builder keeps a few transforms per (sample, joint), and the layout addresses keys with
+  // 32-bit bit offsets: refuse what would not fit rather than exhaust memory or wrap around.
+  const std::uint64_t cells = std::uint64_t(n) * skeleton.joint_count();
+  if (cells > kMaxCells || cells * 3 * (3 * kRawBits + 2) > 0xffffffffull)
+    return make_error("clip too large to compress: " + std::to_string(n) + " samples x " +
+                          std::to_string(skeleton.joint_count()) + " joints (at most " + std::to_string(kMaxCells) +
+                          " sample-joints)",
+                      where);
+  const float grid_rate = n > 1 ? float(n - 1) / clip.duration_s : rate;
+
+  const float to_units = 1.0f / (100.0f * options.unit_m);  // cm -> file units
+  Builder b(clip, skeleton, options, options.error_cm * to_units, options.vertex_distance_cm * to_units, n, grid_rate);
+  b.resample();
+  // The builder's own measure and sample()'s decode differ by float rounding only; a small margin
+  // absorbs it, and the final check with measure_error() decides.
+  for (float scale : {0.98f, 0.9f, 0.75f, 0.5f}) {
+    b.build(scale);
+    CompressedClip c = serialize(clip, b.tracks_, std::uint32_t(skeleton.joint_count()), n, grid_rate);
+    ANIMA_TRY(ErrorStats e, measure_error(clip, c, skeleton, options));
+    if (e.max_cm <= options.error_cm) return c;
+  }
+  return make_error("could not meet the error bound of " + std::to_string(options.error_cm) +
+                        " cm (float precision of the source data?)",
+                    where);
+}
+
+namespace {
+
+// Shared by both sample() overloads; ctx (when not null) is bound to this clip.
+Status sample_impl(const CompressedClip& clip, const Skeleton& skeleton, float time_s, std::span<Transform> out_local,
+                   SamplingContext::Cursor* cursors) {
+  if (clip.empty()) return make_error("compressed clip is empty", "compress::sample");
+  const std::uint8_t* d = clip.bytes().data();
+  const Header& h = header(d);
+  if (h.joint_count != skeleton.joint_count() || out_local.size() != h.joint_count)
+    return make_error("clip has " + std::to_string(h.joint_count) + " joints, skeleton " +
+                          std::to_string(skeleton.joint_count()) + ", output " + std::to_string(out_local.size()),
+                      "compress::sample");
+  const float t = std::isfinite(time_s) ? std::clamp(time_s, 0.0f, h.duration) : 0.0f;
+  const float pos = std::min(t * h.sample_rate, float(h.sample_count - 1));
+  const std::uint32_t f = std::min(std::uint32_t(pos), h.sample_count - 1);
+  const std::uint8_t* kinds = d + h.off_kinds;
+  const float* consts = reinterpret_cast<const float*>(d + h.off_const);
+  const auto* anims = reinterpret_cast<const AnimTrack*>(d + h.off_anim);
+  const auto* bitsets = reinterpret_cast<const std::uint64_t*>(d + h.off_bitsets);
+  const auto* ranks = reinterpret_cast<const std::uint16_t*>(d + h.off_ranks);
+  const std::uint8_t* stream = d + h.off_stream;
+  const std::uint8_t* segs = d + h.off_segs;
+  const std::uint32_t words = h.words_per_track;
+  std::uint32_t ci = 0, ai = 0;
+  std::size_t seg_at = 0, word_at = 0;
+  std::uint64_t stream_at = 0;
+  const auto rest = skeleton.rest_pose();
+  for (std::uint32_t j = 0; j < h.joint_count; ++j) {
+    Transform& x = out_local[j];
+    x = rest[j];
+    for (int type = 0; type < 3; ++type) {
+      const std::uint8_t kind = kinds[j * 3 + type];
+      if (kind == kDefault) continue;
+      if (kind == kConstant) {
+        const float* v = consts + 3 * ci++;
+        if (type == kR) x.rotation = from_xyz_positive_w(v);
+        else (type == kT ? x.translation : x.scale) = vec3(v[0], v[1], v[2]);
+        continue;
+      }
+      const AnimTrack& a = anims[ai];
+      const std::uint64_t* bits = bitsets + word_at;
+      const std::uint16_t* rk = ranks + word_at;
+      if (!(a.type & kAllKept)) word_at += words;
+      const std::uint8_t* sg = segs + seg_at;
+      if (a.type & kSegmented) seg_at += std::size_t(h.segments_per_track) * kSegmentBytes;
+      const std::uint64_t base = stream_at;
+      stream_at += std::uint64_t(a.kept) * key_bits(type, a.bits);
+      SamplingContext::Cursor* cur = cursors ? &cursors[ai] : nullptr;
+      ++ai;
+      // The cached pair still brackets the time: reuse its decoded keys (forward playback stays
+      // between the same two keys for several frames).
+      if (cur && cur->k0 <= pos && pos <= float(cur->k1) && cur->k0 != cur->k1) {
+        const float alpha = (pos - float(cur->k0)) / float(cur->k1 - cur->k0);
+        if (type == kR) {
+          const quat q0(cur->v0.w, cur->v0.x, cur->v0.y, cur->v0.z), q1(cur->v1.w, cur->v1.x, cur->v1.y, cur->v1.z);
+          x.rotation = alpha <= 0.0f ? q0 : (alpha >= 1.0f ? q1 : nlerp(q0, q1, alpha));
+        } else {
+          const vec3 v0(cur->v0), v1(cur->v1);
+          (type == kT ? x.translation : x.scale) = alpha <= 0.0f ? v0 : (alpha >= 1.0f ? v1 : v0 + (v1 - v0) * alpha);
+        }
+        continue;
+      }
+      // Last kept key at or before f (frame 0 is always kept), and the next one.
+      std::uint32_t k0 = f, r0 = f, k1 = f;
+      if (a.type & kAllKept) {
+        if (f + 1 < h.sample_count && pos > float(f)) k1 = f + 1;
+      } else {
+      std::uint32_t w = f >> 6;
+      std::uint64_t m = bits[w] & ((f & 63) == 63 ? ~std::uint64_t(0) : ((std::uint64_t(1) << ((f & 63) + 1)) - 1));
+      while (m == 0) m = bits[--w];
+      k0 = w * 64 + 63 - std::uint32_t(std::countl_zero(m));
+      r0 = rk[w] + std::uint32_t(std::popcount(m)) - 1;
+      k1 = k0;
+      if (k0 + 1 < h.sample_count && pos > float(k0)) {
+        std::uint32_t w1 = (k0 + 1) >> 6;
+        std::uint64_t m1 = bits[w1] & ~((std::uint64_t(1) << ((k0 + 1) & 63)) - 1);
+        while (m1 == 0 && ++w1 < words) m1 = bits[w1];
+        if (m1 != 0) k1 = w1 * 64 + std::uint32_t(std::countr_zero(m1));
+      }
+      }
+      const float alpha = k1 == k0 ? 0.0f : (pos - float(k0)) / float(k1 - k0);
+      if (type == kR) {
+        const quat q0 = decode_quat(stream, base, sg, a, r0, k0);
+        const quat q1 = k1 == k0 ? q0 : decode_quat(stream, base, sg, a, r0 + 1, k1);
+        x.rotation = alpha <= 0.0f ? q0 : (alpha >= 1.0f ? q1 : nlerp(q0, q1, alpha));
+        if (cur) *cur = {k0, k1, vec4(q0.x, q0.y, q0.z, q0.w), vec4(q1.x, q1.y, q1.z, q1.w)};
+      } else {
+        const vec3 v0 = decode_vec(stream, base, sg, a, r0, k0);
+        const vec3 v1 = k1 == k0 ? v0 : decode_vec(stream, base, sg, a, r0 + 1, k1);
+        (type == kT ? x.translation : x.scale) = alpha <= 0.0f ? v0 : (alpha >= 1.0f ? v1 : v0 + (v1 - v0) * alpha);
+        if (cur) *cur = {k0, k1, vec4(v0, 0.0f), vec4(v1, 0.0f)};
+      }
+    }
+  }
+  return ok();
+}
+
+}  // namespace
+
+Status sample(const CompressedClip& clip, const Skeleton& skeleton, float time_s, std::span<Transform> out_local) {
+  return sample_impl(clip, skeleton, time_s, out_local, nullptr);
+}
+
+Status sample(const CompressedClip& clip, const Skeleton& skeleton, float time_s, SamplingContext& context,
+              std::span<Transform> out_local) {
+  if (!context.bound_to(clip))
+    return make_error("sampling context is not bound to this clip (call bind first)", "compress::sample");
+  return sample_impl(clip, skeleton, time_s, out_local, context.cursors().data());
+}
+
+Result<ErrorStats> measure_error(const Clip& raw, const CompressedClip& compressed, const Skeleton& skeleton,
+                                 const Options& options, std::size_t max_samples) {
+  if (auto s = check_options(options); !s) return s.error();
+  if (compressed.empty()) return make_error("compressed clip is empty", "compress::measure_error");
+  const std::size_t jc = skeleton.joint_count();
+  if (compressed.joint_count() != jc || raw.joints.size() != jc)
+    return make_error("raw clip, compressed clip and skeleton disagree on the joint count", "compress::measure_error");
+  const std::uint32_t n = compressed.sample_count();
+  const std::size_t count = max_samples > 0 ? std::min<std::size_t>(max_samples, n) : n;
+  const float d = options.vertex_distance_cm / (100.0f * options.unit_m);
+  const float to_cm = 100.0f * options.unit_m;
+  std::vector<Transform> la(jc), lb(jc);
+  std::vector<mat4> ma(jc), mb(jc);
+  std::vector<float> all;
+  all.reserve(count * jc);
+  ErrorStats st;
+  for (std::size_t f = 0; f < count; ++f) {
+    const float t = (n <= 1) ? 0.0f : (f + 1 == n ? compressed.duration_s() : float(f) / compressed.sample_rate_hz());
+    ANIMA_CHECK(clip::sample(raw, skeleton, t, la));
+    ANIMA_CHECK(sample(compressed, skeleton, t, lb));
+    ANIMA_CHECK(skeleton::local_to_model(skeleton, la, ma));
+    ANIMA_CHECK(skeleton::local_to_model(skeleton, lb, mb));
+    for (std::size_t j = 0; j < jc; ++j) {
+      const float e = vertex_error(ma[j], mb[j], d) * to_cm;
+      all.push_back(e);
+      if (e > st.max_cm || st.worst_joint < 0) {
+        st.max_cm = std::max(st.max_cm, e);
+        if (e >= st.max_cm) {
+          st.worst_joint = int(j);
+          st.worst_time_s = t;
+        }
+      }
+    }
+  }
+  st.samples = count;
+  if (!all.empty()) {
+    const std::size_t k = std::min(all.size() - 1, std::size_t(std::ceil(0.99 * double(all.size()))) - 1);
+    std::nth_element(all.begin(), all.begin() + std::ptrdiff_t(k), all.end());
+    st.p99_cm = all[k];
+  }
+  return st;
+}
+
+std::size_t raw_size_bytes(const CompressedClip& c) {
+  return std::size_t(c.joint_count()) * c.sample_count() * 10 * sizeof(float);
+}
+
+}  // namespace compress
+}  // namespace anima

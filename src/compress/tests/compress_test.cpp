@@ -1,0 +1,416 @@
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+
+#include "anima/compress/compress.h"
+#include "anima/core/test_support.h"
+#include "anima/io/io.h"
+#include "anima/procedural/humanoid.h"
+
+namespace anima {
+namespace {
+
+struct Outcome {
+  std::size_t raw = 0, compressed = 0;
+  compress::ErrorStats error;
+  double seconds = 0;
+  float rate_hz = 0;
+  CompressedClip::Stats stats;
+};
+
+// Compresses and checks with the metric (independent of the builder's own bookkeeping).
+Outcome check_clip(const Clip& clip, const Skeleton& skel, float unit_m, float error_cm) {
+  compress::Options o;
+  o.error_cm = error_cm;
+  o.unit_m = unit_m;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto c = compress::compress_clip(clip, skel, o);
+  const auto t1 = std::chrono::steady_clock::now();
+  EXPECT_TRUE(c.has_value()) << (c ? "" : c.error().message());
+  Outcome out;
+  if (!c) return out;
+  out.seconds = std::chrono::duration<double>(t1 - t0).count();
+  auto e = compress::measure_error(clip, *c, skel, o);
+  EXPECT_TRUE(e.has_value());
+  if (!e) return out;
+  out.error = *e;
+  out.raw = compress::raw_size_bytes(*c);
+  out.compressed = c->size_bytes();
+  out.stats = c->stats();
+  out.rate_hz = c->sample_rate_hz();
+  EXPECT_LE(e->max_cm, error_cm) << clip.name << ": worst joint " << e->worst_joint << " at " << e->worst_time_s;
+  EXPECT_LE(e->p99_cm, e->max_cm);
+  EXPECT_EQ(e->samples, c->sample_count());
+  std::printf("[ ratio    ] %-10s %5u samples %7zu -> %6zu bytes  %5.1f:1  max %.5f cm  p99 %.5f cm  %.2f s  "
+              "(default %u, constant %u, animated %u tracks, kept %llu/%llu keys, %.1f bits)\n",
+              clip.name.c_str(), c->sample_count(), out.raw, out.compressed, double(out.raw) / double(out.compressed),
+              e->max_cm, e->p99_cm, out.seconds, out.stats.default_tracks, out.stats.constant_tracks,
+              out.stats.animated_tracks, (unsigned long long)out.stats.kept_keys,
+              (unsigned long long)out.stats.grid_keys, out.stats.mean_bits);
+  return out;
+}
+
+Result<Asset> load(const std::filesystem::path& p) { return io::load(p); }
+
+void check_file(const std::filesystem::path& path, float expected_unit_m, double min_ratio, float rate_hz) {
+  auto a = load(path);
+  ASSERT_TRUE(a.has_value()) << a.error().message();
+  EXPECT_FLOAT_EQ(a->unit_m, expected_unit_m);
+  ASSERT_FALSE(a->clips.empty());
+  for (const Clip& c : a->clips) {
+    const Outcome o = check_clip(c, a->skeleton, a->unit_m, 0.01f);
+    EXPECT_GT(double(o.raw) / double(std::max<std::size_t>(o.compressed, 1)), min_ratio) << c.name;
+    // The source rate, found from the key times (sparse pab keys still sit on 30 Hz frames).
+    EXPECT_NEAR(o.rate_hz, rate_hz, 0.01f * rate_hz) << c.name;
+  }
+}
+
+#ifdef __SANITIZE_ADDRESS__
+constexpr bool kSlow = true;
+#else
+constexpr bool kSlow = false;
+#endif
+
+TEST(Compress, PabWalkJogCrossarmsStayWithinBound) {
+  for (const char* f : {"fbx/pab/walk.fbx", "fbx/pab/jog.fbx", "fbx/pab/crossarms.fbx"}) {
+    ANIMA_REQUIRE_ASSET(p, f);
+    check_file(p, 0.01f, 10.0, 30.0f);
+  }
+}
+
+TEST(Compress, CmuBvhStaysWithinBound) {
+  ANIMA_REQUIRE_ASSET(p, "bvh/01_01.bvh");
+  auto a = load(p);
+  ASSERT_TRUE(a.has_value()) << a.error().message();
+  EXPECT_FLOAT_EQ(a->unit_m, 0.05644f);
+  Clip c = a->clips.at(0);
+  if (kSlow) {
+    // Under sanitizers: the first 2 s only (the full 22.9 s take minutes there).
+    c.duration_s = 2.0f;
+    for (JointTrack& t : c.joints) {
+      auto cut = [](auto& k) {
+        std::size_t n = 0;
+        while (n < k.times.size() && k.times[n] <= 2.0f) ++n;
+        k.times.resize(n);
+        k.values.resize(n * k.values_per_key());
+      };
+      cut(t.translation);
+      cut(t.rotation);
+      cut(t.scale);
+    }
+  }
+  const Outcome o = check_clip(c, a->skeleton, a->unit_m, 0.01f);
+  EXPECT_GT(double(o.raw) / double(o.compressed), 4.0);
+}
+
+TEST(Compress, CesiumManStaysWithinBound) {
+  ANIMA_REQUIRE_ASSET(p, "gltf/CesiumMan.gltf");
+  check_file(p, 1.0f, 4.0, 24.0f);
+}
+
+TEST(Compress, ProceduralWalkRunStayWithinBound) {
+  procedural::HumanoidOptions ho;
+  ho.mesh_detail = 1;
+  const Skeleton skel = procedural::make_humanoid_skeleton(ho);
+  for (auto g : {procedural::Gait::kWalk, procedural::Gait::kRun}) {
+    auto cyc = procedural::make_locomotion_cycle(g, ho);
+    ASSERT_TRUE(cyc.has_value());
+    const Outcome o = check_clip(cyc->clip, skel, 1.0f, 0.01f);
+    EXPECT_GT(double(o.raw) / double(o.compressed), 3.0);
+  }
+}
+
+// A two-joint clip: joint 0 rotates, joint 1 holds a constant non-rest translation and a
+// scale track equal to the rest value.
+struct Toy {
+  Skeleton skel;
+  Clip clip;
+};
+Toy toy() {
+  Transform rest;
+  rest.translation = {0, 1, 0};
+  Toy t;
+  t.skel = Skeleton::create({"a", "b"}, {-1, 0}, {rest, rest}).value();
+  t.clip.name = "toy";
+  t.clip.duration_s = 1.0f;
+  t.clip.joints.resize(2);
+  for (int k = 0; k <= 30; ++k) {
+    const float time = float(k) / 30.0f;
+    t.clip.joints[0].rotation.times.push_back(time);
+    t.clip.joints[0].rotation.values.push_back(glm::angleAxis(std::sin(time * 6.0f), glm::normalize(vec3(1, 2, 3))));
+    t.clip.joints[1].translation.times.push_back(time);
+    t.clip.joints[1].translation.values.push_back(vec3(0.25f, 0.5f, -0.125f));
+    t.clip.joints[1].scale.times.push_back(time);
+    t.clip.joints[1].scale.values.push_back(vec3(1.0f));
+  }
+  return t;
+}
+
+TEST(Compress, DetectsConstantAndDefaultTracks) {
+  Toy t = toy();
+  auto c = compress::compress_clip(t.clip, t.skel);
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  const auto st = c->stats();
+  // 6 tracks: a.T, a.S, b.R empty -> default; b.S equals rest -> default; b.T constant; a.R animated.
+  EXPECT_EQ(st.animated_tracks, 1u);
+  EXPECT_EQ(st.constant_tracks, 1u);
+  EXPECT_EQ(st.default_tracks, 4u);
+  EXPECT_EQ(c->sample_count(), 31u);  // keys every 1/30 s: the 30 Hz grid
+  std::vector<Transform> out(2);
+  ASSERT_TRUE(compress::sample(*c, t.skel, 0.5f, out).has_value());
+  EXPECT_NEAR(out[1].translation.x, 0.25f, 1e-6f);
+  EXPECT_NEAR(out[1].translation.z, -0.125f, 1e-6f);
+  EXPECT_EQ(out[0].translation, vec3(0, 1, 0));  // rest
+  // A rotation animated at 0.01 cm with 3 cm vertices and a 1 m child: within 1e-4 rad-ish.
+  const quat raw = clip::sample(t.clip.joints[0].rotation, 0.5f);
+  EXPECT_GT(std::abs(glm::dot(raw, out[0].rotation)), 1.0f - 1e-7f);
+  EXPECT_EQ(c->name(), "toy");
+}
+
+TEST(Compress, TighterBoundNeverGivesLargerError) {
+  Toy t = toy();
+  float last = std::numeric_limits<float>::infinity();
+  std::size_t last_size = 0;
+  for (float bound : {1.0f, 0.1f, 0.01f, 0.001f}) {
+    compress::Options o;
+    o.error_cm = bound;
+    auto c = compress::compress_clip(t.clip, t.skel, o);
+    ASSERT_TRUE(c.has_value()) << c.error().message();
+    auto e = compress::measure_error(t.clip, *c, t.skel, o);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_LE(e->max_cm, bound);
+    EXPECT_LE(e->max_cm, last);
+    EXPECT_GE(c->size_bytes(), last_size);
+    last = e->max_cm;
+    last_size = c->size_bytes();
+  }
+  // A loose bound must actually lose something, or the metric is not being used.
+  compress::Options loose;
+  loose.error_cm = 1.0f;
+  auto c = compress::compress_clip(t.clip, t.skel, loose);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_GT(compress::measure_error(t.clip, *c, t.skel, loose)->max_cm, 1e-3f);
+}
+
+TEST(Compress, UnitsScaleTheMetric) {
+  // Same motion in centimetres (unit 0.01 m): error in cm must match the metre version.
+  Toy m = toy();
+  auto c = compress::compress_clip(m.clip, m.skel).value();
+  compress::Options cm;
+  cm.unit_m = 0.01f;
+  // Measured as if the file were in cm: the 1 m bone becomes 1 cm, so the error shrinks ~100x
+  // relative to the vertex-dominated part; it must never grow.
+  auto e_m = compress::measure_error(m.clip, c, m.skel).value();
+  auto e_cm = compress::measure_error(m.clip, c, m.skel, cm).value();
+  EXPECT_LE(e_cm.max_cm, e_m.max_cm * 1.01f + 1e-6f);
+}
+
+TEST(Compress, BadInputIsAnError) {
+  Toy t = toy();
+  compress::Options o;
+  o.error_cm = std::numeric_limits<float>::quiet_NaN();
+  auto a = compress::compress_clip(t.clip, t.skel, o);
+  ASSERT_FALSE(a.has_value());
+  EXPECT_NE(a.error().message().find("error bound"), std::string::npos);
+  o.error_cm = -1.0f;
+  EXPECT_FALSE(compress::compress_clip(t.clip, t.skel, o).has_value());
+  o.error_cm = 0.01f;
+  o.unit_m = 0.0f;
+  EXPECT_FALSE(compress::compress_clip(t.clip, t.skel, o).has_value());
+
+  Clip empty;
+  empty.name = "empty";
+  empty.joints.resize(2);
+  auto e = compress::compress_clip(empty, t.skel);
+  ASSERT_FALSE(e.has_value());
+  EXPECT_NE(e.error().message().find("no keys"), std::string::npos);
+
+  Clip wrong = t.clip;
+  wrong.joints.resize(1);
+  EXPECT_FALSE(compress::compress_clip(wrong, t.skel).has_value());
+
+  auto c = compress::compress_clip(t.clip, t.skel).value();
+  std::vector<Transform> out(3);
+  EXPECT_FALSE(compress::sample(c, t.skel, 0.0f, out).has_value());
+  EXPECT_FALSE(compress::sample(CompressedClip{}, t.skel, 0.0f, std::span<Transform>(out.data(), 2)).has_value());
+  // NaN time is clamped, not UB.
+  EXPECT_TRUE(compress::sample(c, t.skel, std::numeric_limits<float>::quiet_NaN(), std::span<Transform>(out.data(), 2)).has_value());
+}
+
+}  // namespace
+}  // namespace anima
+
+namespace anima {
+namespace {
+
+TEST(CompressUnits, ImportersSetUnitsAndAnimaFormatKeepsThem) {
+  ANIMA_REQUIRE_ASSET(dae, "collada/pab_skeleton.dae");
+  auto d = io::load(dae);
+  ASSERT_TRUE(d.has_value()) << d.error().message();
+  EXPECT_FLOAT_EQ(d->unit_m, 0.01f);  // <unit meter="0.01">, positions kept in cm
+  ANIMA_REQUIRE_ASSET(walk, "fbx/pab/walk.fbx");
+  auto a = io::load(walk);
+  ASSERT_TRUE(a.has_value());
+  EXPECT_FLOAT_EQ(a->unit_m, 0.01f);
+  // Round trip through .anima keeps the unit; a metre asset keeps flag 0 (old layout).
+  auto back = io::parse_anima(io::serialize_anima(*a));
+  ASSERT_TRUE(back.has_value()) << back.error().message();
+  EXPECT_FLOAT_EQ(back->unit_m, 0.01f);
+  a->unit_m = 1.0f;
+  const auto bytes = io::serialize_anima(*a);
+  std::uint32_t flags = 1;
+  std::memcpy(&flags, bytes.data() + 20, 4);
+  EXPECT_EQ(flags, 0u);
+  EXPECT_FLOAT_EQ(io::parse_anima(bytes)->unit_m, 1.0f);
+}
+
+TEST(CompressSampling, BetweenGridSamplesStaysCloseAndRandomAccessIsFast) {
+  ANIMA_REQUIRE_ASSET(p, "fbx/pab/walk.fbx");
+  auto a = io::load(p);
+  ASSERT_TRUE(a.has_value());
+  const Clip& raw = a->clips.at(0);
+  compress::Options o;
+  o.unit_m = a->unit_m;
+  auto c = compress::compress_clip(raw, a->skeleton, o);
+  ASSERT_TRUE(c.has_value());
+  const std::size_t jc = a->skeleton.joint_count();
+  std::vector<Transform> lr(jc), lc(jc);
+  std::vector<mat4> mr(jc), mc(jc);
+  // Off the grid the raw clip slerps its own keys and the compressed one lerps grid keys: not
+  // bounded by the metric, but a walk sampled at 30 Hz must still agree to well under 1 cm.
+  float worst_cm = 0.0f;
+  for (int i = 0; i < 400; ++i) {
+    const float t = raw.duration_s * (float(i) + 0.37f) / 400.0f;
+    ASSERT_TRUE(clip::sample(raw, a->skeleton, t, lr).has_value());
+    ASSERT_TRUE(compress::sample(*c, a->skeleton, t, lc).has_value());
+    ASSERT_TRUE(skeleton::local_to_model(a->skeleton, lr, mr).has_value());
+    ASSERT_TRUE(skeleton::local_to_model(a->skeleton, lc, mc).has_value());
+    for (std::size_t j = 0; j < jc; ++j)
+      worst_cm = std::max(worst_cm, glm::length(vec3(mr[j][3]) - vec3(mc[j][3])) * a->unit_m * 100.0f);
+  }
+  EXPECT_LT(worst_cm, 0.5f);
+  std::printf("[ sampling ] walk off-grid max joint displacement %.4f cm\n", worst_cm);
+  const int kPoses = kSlow ? 2000 : 200000;
+  std::uint32_t seed = 12345;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < kPoses; ++i) {
+    seed = seed * 1664525u + 1013904223u;
+    (void)compress::sample(*c, a->skeleton, raw.duration_s * float(seed >> 8) / float(1u << 24), lc);
+  }
+  const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kPoses;
+  std::printf("[ sampling ] %zu-joint pose at a random time: %.0f ns\n", jc, ns);
+}
+
+}  // namespace
+}  // namespace anima
+
+namespace anima {
+namespace {
+
+TEST(CompressSampling, ContextGivesTheSameBitsForwardBackwardAndSeeking) {
+  ANIMA_REQUIRE_ASSET(p, "fbx/pab/jog.fbx");
+  auto a = io::load(p);
+  ASSERT_TRUE(a.has_value());
+  const Clip& raw = a->clips.at(0);
+  compress::Options o;
+  o.unit_m = a->unit_m;
+  auto c = compress::compress_clip(raw, a->skeleton, o);
+  ASSERT_TRUE(c.has_value());
+  SamplingContext ctx;
+  std::vector<Transform> plain(a->skeleton.joint_count()), cached(plain.size());
+  EXPECT_FALSE(compress::sample(*c, a->skeleton, 0.0f, ctx, cached).has_value());  // unbound
+  ctx.bind(*c);
+  std::vector<float> times;
+  for (int i = 0; i <= 120; ++i) times.push_back(raw.duration_s * float(i) / 120.0f);          // forward, 150 Hz
+  for (int i = 120; i >= 0; --i) times.push_back(raw.duration_s * float(i) / 120.0f);          // backward
+  std::uint32_t seed = 7;
+  for (int i = 0; i < 200; ++i) {                                                               // seeks
+    seed = seed * 1664525u + 1013904223u;
+    times.push_back(raw.duration_s * float(seed >> 8) / float(1u << 24));
+  }
+  times.push_back(-1.0f);
+  times.push_back(raw.duration_s + 1.0f);
+  for (float t : times) {
+    ASSERT_TRUE(compress::sample(*c, a->skeleton, t, plain).has_value());
+    ASSERT_TRUE(compress::sample(*c, a->skeleton, t, ctx, cached).has_value());
+    for (std::size_t j = 0; j < plain.size(); ++j) ASSERT_EQ(plain[j], cached[j]) << "joint " << j << " t " << t;
+  }
+  // A context bound to another clip is refused.
+  Clip other = raw;
+  auto c2 = compress::compress_clip(other, a->skeleton, o);
+  ASSERT_TRUE(c2.has_value());
+  EXPECT_FALSE(compress::sample(*c2, a->skeleton, 0.1f, ctx, cached).has_value());
+  // Forward playback at 60 Hz with the context vs without.
+  const int kFrames = kSlow ? 500 : 50000;
+  auto run = [&](bool use_ctx) {
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kFrames; ++i) {
+      const float t = std::fmod(float(i) / 60.0f, raw.duration_s);
+      if (use_ctx) (void)compress::sample(*c, a->skeleton, t, ctx, cached);
+      else (void)compress::sample(*c, a->skeleton, t, plain);
+    }
+    return std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kFrames;
+  };
+  const double without = run(false), with = run(true);
+  std::printf("[ sampling ] jog forward 60 Hz, %zu joints: %.0f ns without context, %.0f ns with\n", plain.size(),
+              without, with);
+}
+
+}  // namespace
+}  // namespace anima
+
+namespace anima {
+namespace {
+
+TEST(Compress, TighterBoundOnARealClipGivesSmallerErrorAndLargerSize) {
+  ANIMA_REQUIRE_ASSET(p, "fbx/pab/walk.fbx");
+  auto a = io::load(p);
+  ASSERT_TRUE(a.has_value());
+  float last_error = std::numeric_limits<float>::infinity();
+  std::size_t last_size = 0;
+  for (float bound : {0.1f, 0.01f, 0.001f}) {
+    const Outcome o = check_clip(a->clips.at(0), a->skeleton, a->unit_m, bound);
+    EXPECT_LT(o.error.max_cm, last_error);
+    EXPECT_GT(o.compressed, last_size);
+    last_error = o.error.max_cm;
+    last_size = o.compressed;
+  }
+}
+
+}  // namespace
+}  // namespace anima
+
+namespace anima {
+namespace {
+
+TEST(Compress, SinglePoseAndTooLongClips) {
+  Toy t = toy();
+  Clip pose;
+  pose.name = "pose";
+  pose.duration_s = 0.0f;
+  pose.joints.resize(2);
+  pose.joints[0].rotation.times = {0.0f};
+  pose.joints[0].rotation.values = {glm::angleAxis(0.5f, vec3(0, 0, 1))};
+  auto c = compress::compress_clip(pose, t.skel);
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  EXPECT_EQ(c->sample_count(), 1u);
+  std::vector<Transform> out(2);
+  ASSERT_TRUE(compress::sample(*c, t.skel, 3.0f, out).has_value());
+  EXPECT_NEAR(glm::angle(out[0].rotation), 0.5f, 1e-4f);
+
+  // 2000 s at 240 Hz: more samples than the layout holds -> Error, not a huge allocation.
+  Clip longer = t.clip;
+  longer.duration_s = 2000.0f;
+  compress::Options o;
+  o.sample_rate_hz = 240.0f;
+  auto e = compress::compress_clip(longer, t.skel, o);
+  ASSERT_FALSE(e.has_value());
+  EXPECT_NE(e.error().message().find("samples"), std::string::npos) << e.error().message();
+}
+
+}  // namespace
+}  // namespace anima

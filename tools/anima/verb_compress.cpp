@@ -1,0 +1,112 @@
+// anima compress IN [--clip C|--all] [--error-cm E] [--unit-cm U] [--json]: error-bounded
+// compression of clips, reporting sizes, ratio and the measured error (ACL's metric).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "anima/compress/compress.h"
+#include "verbs.h"
+
+namespace anima::tool {
+
+void add_compress_verb(CLI::App& app) {
+  struct Options {
+    std::string file, clip, out;
+    bool all = false, json = false;
+    float error_cm = 0.01f;
+    float unit_cm = 0.0f;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* verb = app.add_subcommand(
+      "compress", "Compress clips to an error bound and report size, ratio and measured error");
+  verb->footer(
+      "The error is ACL's metric: model-space displacement of virtual vertices 3 cm from each\n"
+      "joint (on its x, y, z axes), max and 99th percentile over every joint and every sample at\n"
+      "the source rate, in cm. File units come from the asset (glTF m, FBX UnitScaleFactor,\n"
+      "Collada <unit>, BVH 5.644 cm); --unit-cm overrides. Raw size is ACL's: joints x samples x\n"
+      "10 floats. Writing the compressed clips (--out) is not supported yet: the .anima format\n"
+      "cannot hold compressed clips.\n"
+      "Examples:\n  anima compress walk.fbx\n  anima compress 01_01.bvh --error-cm 0.05 --json");
+  verb->add_option("file", opt->file, "Asset file (.gltf .glb .x .bvh .fbx .dae .anima)")->required();
+  auto* clip = verb->add_option("--clip", opt->clip, "Clip name or index (default: clip 0)");
+  verb->add_flag("--all", opt->all, "Compress every clip")->excludes(clip);
+  verb->add_option("--error-cm", opt->error_cm, "Error bound in cm (default 0.01)");
+  verb->add_option("--unit-cm", opt->unit_cm, "Centimetres per file unit (overrides the file's unit)");
+  verb->add_option("--out", opt->out, "Not supported yet (the .anima format has no compressed clips)");
+  verb->add_flag("--json", opt->json, "Print JSON instead of text");
+  add_verb(app, verb, [opt]() -> int {
+    if (!opt->out.empty())
+      return report_error(make_error("--out is not supported yet: the .anima format cannot hold compressed clips",
+                                     "--out"));
+    if (!std::isfinite(opt->error_cm) || !(opt->error_cm > 0.0f))
+      return report_error(make_error("must be a finite number > 0", "--error-cm"));
+    if (opt->unit_cm != 0.0f && (!std::isfinite(opt->unit_cm) || !(opt->unit_cm > 0.0f)))
+      return report_error(make_error("must be a finite number > 0", "--unit-cm"));
+    auto asset = load_asset(opt->file);
+    if (!asset) return report_error(asset.error());
+    std::vector<int> clips;
+    if (opt->all) {
+      if (asset->clips.empty()) return report_error(make_error("has no clips", {}, opt->file));
+      for (std::size_t i = 0; i < asset->clips.size(); ++i) clips.push_back(int(i));
+    } else {
+      auto c = select_clip(*asset, opt->clip);
+      if (!c) return report_error(c.error());
+      clips.push_back(*c);
+    }
+    compress::Options co;
+    co.error_cm = opt->error_cm;
+    co.unit_m = opt->unit_cm > 0.0f ? opt->unit_cm / 100.0f : asset->unit_m;
+    nlohmann::json out = nlohmann::json::array();
+    for (int ci : clips) {
+      const Clip& raw = asset->clips[std::size_t(ci)];
+      const auto t0 = std::chrono::steady_clock::now();
+      auto c = compress::compress_clip(raw, asset->skeleton, co);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (!c) return report_error(c.error().in_file(opt->file));
+      auto e = compress::measure_error(raw, *c, asset->skeleton, co);
+      if (!e) return report_error(e.error().in_file(opt->file));
+      const std::size_t raw_bytes = compress::raw_size_bytes(*c);
+      const double ratio = double(raw_bytes) / double(c->size_bytes());
+      const auto st = c->stats();
+      if (opt->json) {
+        out.push_back({{"clip", raw.name},
+                       {"index", ci},
+                       {"duration_s", raw.duration_s},
+                       {"samples", c->sample_count()},
+                       {"sample_rate_hz", c->sample_rate_hz()},
+                       {"unit_cm", co.unit_m * 100.0f},
+                       {"error_bound_cm", co.error_cm},
+                       {"raw_bytes", raw_bytes},
+                       {"compressed_bytes", c->size_bytes()},
+                       {"ratio", ratio},
+                       {"max_error_cm", e->max_cm},
+                       {"p99_error_cm", e->p99_cm},
+                       {"worst_joint", asset->skeleton.name(std::size_t(e->worst_joint))},
+                       {"worst_time_s", e->worst_time_s},
+                       {"compression_s", seconds},
+                       {"tracks", {{"default", st.default_tracks}, {"constant", st.constant_tracks},
+                                   {"animated", st.animated_tracks}}},
+                       {"kept_keys", st.kept_keys},
+                       {"grid_keys", st.grid_keys},
+                       {"mean_bits", st.mean_bits}});
+      } else {
+        std::printf("%s '%s': %u samples at %.2f Hz, unit %.4g cm, bound %.4g cm\n", opt->file.c_str(),
+                    raw.name.c_str(), c->sample_count(), c->sample_rate_hz(), co.unit_m * 100.0f, co.error_cm);
+        std::printf("  raw %zu bytes -> compressed %zu bytes, ratio %.2f:1\n", raw_bytes, c->size_bytes(), ratio);
+        std::printf("  error max %.5f cm (joint '%s' at %.4f s), p99 %.5f cm\n", e->max_cm,
+                    asset->skeleton.name(std::size_t(e->worst_joint)).c_str(), e->worst_time_s, e->p99_cm);
+        std::printf("  tracks: %u default, %u constant, %u animated (%llu of %llu keys kept, %.1f bits/component)\n",
+                    st.default_tracks, st.constant_tracks, st.animated_tracks, (unsigned long long)st.kept_keys,
+                    (unsigned long long)st.grid_keys, st.mean_bits);
+        std::printf("  compression time %.3f s\n", seconds);
+      }
+    }
+    if (opt->json) std::cout << out.dump(2) << "\n";
+    return 0;
+  });
+}
+
+}  // namespace anima::tool
