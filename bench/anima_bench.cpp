@@ -1,0 +1,215 @@
+// anima's runtime benchmarks (issue 3): the full per-character update (sample 3 clips + blend +
+// local-to-model) forward at 60 Hz and with random seeks, a TBB batch of 1,000 characters, and
+// CPU skinning. Benchmarks that update several characters per iteration report `characters`
+// (per iteration) and `characters_per_ms` (throughput; per core for the single-thread ones).
+// Run: build/bench/anima_bench --benchmark_format=json  (assets: ANIMA_ASSETS_DIR or the CMake default)
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
+
+#include "anima/io/io.h"
+#include "anima/procedural/humanoid.h"
+#include "anima/runtime/runtime.h"
+#include "anima/skin/skinning.h"
+
+namespace {
+
+using namespace anima;
+
+std::filesystem::path asset_path(const char* relative) {
+  const char* env = std::getenv("ANIMA_ASSETS_DIR");
+  return std::filesystem::path(env && *env ? env : ANIMA_DEFAULT_ASSETS_DIR) / relative;
+}
+
+std::optional<Asset> load(const char* relative) {
+  auto r = io::load(asset_path(relative));
+  if (!r) {
+    std::fprintf(stderr, "anima_bench: %s\n", r.error().message().c_str());
+    return std::nullopt;
+  }
+  return std::move(r).value();
+}
+
+// A skeleton and the three clips a character blends.
+struct Rig {
+  std::string label;
+  Skeleton skeleton;
+  std::vector<Clip> clips;  // 3
+};
+
+const Rig* pab() {
+  static std::optional<Rig> rig = []() -> std::optional<Rig> {
+    auto sk = load("fbx/pab/skeleton.fbx");
+    if (!sk) return std::nullopt;
+    Rig r{"pab (walk, jog, crossarms)", sk->skeleton, {}};
+    for (const char* rel : {"fbx/pab/walk.fbx", "fbx/pab/jog.fbx", "fbx/pab/crossarms.fbx"}) {
+      auto a = load(rel);
+      if (!a || a->clips.empty()) return std::nullopt;
+      auto bound = runtime::bind_clip_by_name(a->clips[0], a->skeleton, r.skeleton);
+      if (!bound) {
+        std::fprintf(stderr, "anima_bench: %s: %s\n", rel, bound.error().message().c_str());
+        return std::nullopt;
+      }
+      r.clips.push_back(std::move(bound).value());
+    }
+    return r;
+  }();
+  return rig ? &*rig : nullptr;
+}
+
+const Rig* cesium() {
+  // CesiumMan has one clip: the character blends it with itself at three phases.
+  static std::optional<Rig> rig = []() -> std::optional<Rig> {
+    auto a = load("gltf/CesiumMan.gltf");
+    if (!a || a->clips.empty()) return std::nullopt;
+    return Rig{"CesiumMan (clip_0 x3)", a->skeleton, {a->clips[0], a->clips[0], a->clips[0]}};
+  }();
+  return rig ? &*rig : nullptr;
+}
+
+const Rig* pick(std::int64_t which) { return which == 0 ? pab() : cesium(); }
+
+// One character's state and output; everything is allocated here, nothing per update.
+struct Character {
+  runtime::SamplingContext ctx[3];
+  float time_s[3] = {0, 0, 0};
+  std::vector<runtime::SoaTransform> pose[3], blended, rest;
+  std::vector<mat4> model;
+  std::uint32_t rng = 1;
+
+  Character(const Rig& r, std::uint32_t seed) : rng(seed * 2654435761u + 1u) {
+    const std::size_t g = runtime::soa_size(r.skeleton.joint_count());
+    for (int i = 0; i < 3; ++i) {
+      ctx[i].bind(r.clips[static_cast<std::size_t>(i)]);
+      pose[i].resize(g);
+      time_s[i] = next01() * r.clips[static_cast<std::size_t>(i)].duration_s;  // random start phase
+    }
+    blended.resize(g);
+    rest.resize(g);
+    (void)runtime::to_soa(r.skeleton.rest_pose(), rest);
+    model.resize(r.skeleton.joint_count());
+  }
+  float next01() {  // xorshift32
+    rng ^= rng << 13;
+    rng ^= rng >> 17;
+    rng ^= rng << 5;
+    return static_cast<float>(rng >> 8) * (1.0f / 16777216.0f);
+  }
+  void update(const Rig& r, bool random_seek, runtime::SimdPath path = runtime::SimdPath::kAuto) {
+    for (int i = 0; i < 3; ++i) {
+      const Clip& c = r.clips[static_cast<std::size_t>(i)];
+      float& t = time_s[i];
+      if (random_seek) {
+        t = next01() * c.duration_s;
+      } else {
+        t += 1.0f / 60.0f;
+        if (t > c.duration_s) t -= c.duration_s;
+      }
+      (void)runtime::sample_soa(c, r.skeleton, t, ctx[i], pose[i], path);
+    }
+    const runtime::BlendInput in[] = {{pose[0], 0.5f}, {pose[1], 0.3f}, {pose[2], 0.2f}};
+    (void)runtime::blend_soa(in, rest, blended, path);
+    (void)runtime::local_to_model_soa(r.skeleton, blended, model, mat4(1.0f), path);
+  }
+};
+
+void set_counters(benchmark::State& state, const Rig& r, std::size_t characters) {
+  state.counters["characters"] = static_cast<double>(characters);
+  state.counters["characters_per_ms"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(characters) / 1000.0,
+                         benchmark::Counter::kIsRate);
+  state.counters["joints"] = static_cast<double>(r.skeleton.joint_count());
+  state.SetLabel(r.label);
+}
+
+void run_pipeline(benchmark::State& state, bool random_seek) {
+  const Rig* r = pick(state.range(0));
+  if (!r) return state.SkipWithError("assets unavailable (set ANIMA_ASSETS_DIR)");
+  const std::size_t n = static_cast<std::size_t>(state.range(1));
+  const auto path = state.range(2) == 0 ? runtime::SimdPath::kAuto : runtime::SimdPath::kScalar;
+  std::vector<Character> chars;
+  chars.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) chars.emplace_back(*r, static_cast<std::uint32_t>(i + 1));
+  for (auto _ : state) {
+    for (Character& c : chars) c.update(*r, random_seek, path);
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, *r, n);
+  state.SetLabel(r->label + (state.range(2) == 0 ? " " + std::string(runtime::to_string(runtime::best_path())) : " scalar"));
+}
+
+void BM_pipeline_forward(benchmark::State& state) { run_pipeline(state, false); }
+void BM_pipeline_random(benchmark::State& state) { run_pipeline(state, true); }
+
+// 1,000 characters per iteration over TBB's workers (range(1) threads; 0 = all cores).
+void BM_pipeline_batch(benchmark::State& state) {
+  const Rig* r = pick(state.range(0));
+  if (!r) return state.SkipWithError("assets unavailable (set ANIMA_ASSETS_DIR)");
+  const int threads = state.range(1) > 0 ? static_cast<int>(state.range(1))
+                                         : tbb::info::default_concurrency();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+  constexpr std::size_t kCharacters = 1000;
+  std::vector<Character> chars;
+  chars.reserve(kCharacters);
+  for (std::size_t i = 0; i < kCharacters; ++i) chars.emplace_back(*r, static_cast<std::uint32_t>(i + 1));
+  for (auto _ : state) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kCharacters, 16), [&](const tbb::blocked_range<std::size_t>& b) {
+      for (std::size_t i = b.begin(); i < b.end(); ++i) chars[i].update(*r, false);
+    });
+  }
+  set_counters(state, *r, kCharacters);
+  state.counters["threads"] = threads;
+}
+
+// Skinning one mesh: 0 reference skin::LinearSkinningJob, 1 runtime SSE2, 2 runtime SSE2 + TBB.
+void BM_skinning(benchmark::State& state) {
+  static std::optional<Asset> cesium_asset = load("gltf/CesiumMan.gltf");
+  static Asset humanoid = [] {
+    auto h = procedural::make_humanoid({});
+    if (!h) std::exit(1);
+    return std::move(h).value();
+  }();
+  const Asset* a = state.range(0) == 0 ? &humanoid : (cesium_asset ? &*cesium_asset : nullptr);
+  if (!a || a->meshes.empty() || a->clips.empty()) return state.SkipWithError("asset unavailable");
+  const SkinnedMesh& m = a->meshes[0];
+  const std::size_t n = a->skeleton.joint_count();
+  std::vector<Transform> local(n);
+  std::vector<mat4> model(n), palette(n);
+  runtime::SamplingContext ctx(a->clips[0]);
+  (void)runtime::sample(a->clips[0], a->skeleton, 0.4f * a->clips[0].duration_s, ctx, local);
+  (void)skeleton::local_to_model(a->skeleton, local, model);
+  (void)skin::build_palette(model, m.inverse_bind, palette);
+  std::vector<vec3> pos(m.vertex_count()), nrm(m.normals.empty() ? 0 : m.vertex_count());
+  const auto job = skin::make_skinning_job(m, palette, pos, nrm);
+  const int mode = static_cast<int>(state.range(1));
+  runtime::SkinningOptions opt;
+  opt.parallel = mode == 2;
+  for (auto _ : state) {
+    if (mode == 0) benchmark::DoNotOptimize(job.run());
+    else benchmark::DoNotOptimize(runtime::skin_linear(job, opt));
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.vertex_count()));
+  state.counters["vertices"] = static_cast<double>(m.vertex_count());
+  state.SetLabel(std::string(state.range(0) == 0 ? "procedural humanoid" : "CesiumMan") +
+                 (mode == 0 ? " reference" : mode == 1 ? " sse2" : " sse2+tbb"));
+}
+
+// rig 0 = pab, 1 = CesiumMan; n characters per iteration; scalar 1 = the scalar reference path.
+BENCHMARK(BM_pipeline_forward)->ArgNames({"rig", "n", "scalar"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1}});
+BENCHMARK(BM_pipeline_random)->ArgNames({"rig", "n", "scalar"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1}});
+BENCHMARK(BM_pipeline_batch)->ArgNames({"rig", "threads"})->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->UseRealTime();
+BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->Args({0, 0})->Args({0, 1})->Args({0, 2})->Args({1, 0})->Args({1, 1})->Args({1, 2})->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
