@@ -239,30 +239,27 @@ Status Controller::seek(int i, double time_s, bool fire_events) {
   return ok();
 }
 
-Status Controller::schedule_weight(int i, float weight, double start_s, double duration_s) {
+Status Controller::schedule_ramp(int kind, int i, float target, double start_s, double duration_s,
+                                 const char* what) {
   ANIMA_CHECK(check_track(i));
-  if (!std::isfinite(weight) || !finite(start_s) || !finite(duration_s) || duration_s < 0.0)
-    return make_error("weight, start and a non-negative duration must be finite", "mixer::Controller::schedule_weight");
-  Change c{Change::kWeight};
+  if (!std::isfinite(target) || !finite(start_s) || !finite(duration_s) || duration_s < 0.0)
+    return make_error(std::string(what) + ", start and a non-negative duration must be finite",
+                      std::string("mixer::Controller::schedule_") + what);
+  Change c{static_cast<Change::Kind>(kind)};
   c.track = i;
   c.start = start_s;
   c.duration = duration_s;
-  c.target = weight;
+  c.target = target;
   schedule_.push_back(c);
   return ok();
 }
 
+Status Controller::schedule_weight(int i, float weight, double start_s, double duration_s) {
+  return schedule_ramp(Change::kWeight, i, weight, start_s, duration_s, "weight");
+}
+
 Status Controller::schedule_speed(int i, float speed, double start_s, double duration_s) {
-  ANIMA_CHECK(check_track(i));
-  if (!std::isfinite(speed) || !finite(start_s) || !finite(duration_s) || duration_s < 0.0)
-    return make_error("speed, start and a non-negative duration must be finite", "mixer::Controller::schedule_speed");
-  Change c{Change::kSpeed};
-  c.track = i;
-  c.start = start_s;
-  c.duration = duration_s;
-  c.target = speed;
-  schedule_.push_back(c);
-  return ok();
+  return schedule_ramp(Change::kSpeed, i, speed, start_s, duration_s, "speed");
 }
 
 Status Controller::schedule_enabled(int i, bool enabled, double start_s) {

@@ -214,6 +214,8 @@ class Controller {
   Controller() = default;
   bool valid_track(int t) const { return t >= 0 && static_cast<std::size_t>(t) < tracks_.size(); }
   Status check_track(int t) const;
+  // Shared by schedule_weight / schedule_speed: validates and queues a step or linear ramp.
+  Status schedule_ramp(int kind, int track, float target, double start_s, double duration_s, const char* what);
   Group* group(int id);
   void apply_schedule();
   void fire(int track, double t0, double t1);
