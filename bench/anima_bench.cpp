@@ -13,9 +13,11 @@
 #include <vector>
 
 #include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include "anima/compress/packed.h"
 #include "anima/io/io.h"
 #include "anima/procedural/humanoid.h"
 #include "anima/runtime/runtime.h"
@@ -44,13 +46,30 @@ struct Rig {
   std::string label;
   Skeleton skeleton;
   std::vector<Clip> clips;  // 3
+  std::vector<runtime::SoaTransform> rest;  // the skeleton's rest pose, for the blend
+  std::vector<PackedClip> packed;           // the clips packed at 0.01 cm (what a game ships)
+  bool finish(float unit_m) {
+    rest.resize(runtime::soa_size(skeleton.joint_count()));
+    (void)runtime::to_soa(skeleton.rest_pose(), rest);
+    compress::Options o;
+    o.unit_m = unit_m;
+    for (const Clip& c : clips) {
+      auto p = compress::pack_clip(c, skeleton, o);
+      if (!p) {
+        std::fprintf(stderr, "anima_bench: packing %s: %s\n", c.name.c_str(), p.error().message().c_str());
+        return false;
+      }
+      packed.push_back(std::move(p).value());
+    }
+    return true;
+  }
 };
 
 const Rig* pab() {
   static std::optional<Rig> rig = []() -> std::optional<Rig> {
     auto sk = load("fbx/pab/skeleton.fbx");
     if (!sk) return std::nullopt;
-    Rig r{"pab (walk, jog, crossarms)", sk->skeleton, {}};
+    Rig r{"pab (walk, jog, crossarms)", sk->skeleton, {}, {}, {}};
     for (const char* rel : {"fbx/pab/walk.fbx", "fbx/pab/jog.fbx", "fbx/pab/crossarms.fbx"}) {
       auto a = load(rel);
       if (!a || a->clips.empty()) return std::nullopt;
@@ -61,6 +80,7 @@ const Rig* pab() {
       }
       r.clips.push_back(std::move(bound).value());
     }
+    if (!r.finish(sk->unit_m)) return std::nullopt;
     return r;
   }();
   return rig ? &*rig : nullptr;
@@ -71,31 +91,39 @@ const Rig* cesium() {
   static std::optional<Rig> rig = []() -> std::optional<Rig> {
     auto a = load("gltf/CesiumMan.gltf");
     if (!a || a->clips.empty()) return std::nullopt;
-    return Rig{"CesiumMan (clip_0 x3)", a->skeleton, {a->clips[0], a->clips[0], a->clips[0]}};
+    Rig r{"CesiumMan (clip_0 x3)", a->skeleton, {a->clips[0], a->clips[0], a->clips[0]}, {}, {}};
+    if (!r.finish(a->unit_m)) return std::nullopt;
+    return r;
   }();
   return rig ? &*rig : nullptr;
 }
 
 const Rig* pick(std::int64_t which) { return which == 0 ? pab() : cesium(); }
 
-// One character's state and output; everything is allocated here, nothing per update.
+// Temporaries of one update (sampled poses, the blend): reused by every character a thread
+// updates, so they stay in L1 while per-character memory is only what must persist.
+struct Scratch {
+  std::vector<runtime::SoaTransform> pose[3], blended;
+  explicit Scratch(const Rig& r) {
+    const std::size_t g = runtime::soa_size(r.skeleton.joint_count());
+    for (auto& p : pose) p.resize(g);
+    blended.resize(g);
+  }
+};
+
+// One character's persistent state (sampling contexts, clip times) and its output (model
+// matrices); allocated once, nothing per update.
 struct Character {
   runtime::SamplingContext ctx[3];
   float time_s[3] = {0, 0, 0};
-  std::vector<runtime::SoaTransform> pose[3], blended, rest;
   std::vector<mat4> model;
   std::uint32_t rng = 1;
 
   Character(const Rig& r, std::uint32_t seed) : rng(seed * 2654435761u + 1u) {
-    const std::size_t g = runtime::soa_size(r.skeleton.joint_count());
     for (int i = 0; i < 3; ++i) {
       ctx[i].bind(r.clips[static_cast<std::size_t>(i)]);
-      pose[i].resize(g);
       time_s[i] = next01() * r.clips[static_cast<std::size_t>(i)].duration_s;  // random start phase
     }
-    blended.resize(g);
-    rest.resize(g);
-    (void)runtime::to_soa(r.skeleton.rest_pose(), rest);
     model.resize(r.skeleton.joint_count());
   }
   float next01() {  // xorshift32
@@ -104,23 +132,33 @@ struct Character {
     rng ^= rng << 5;
     return static_cast<float>(rng >> 8) * (1.0f / 16777216.0f);
   }
-  void update(const Rig& r, bool random_seek, runtime::SimdPath path = runtime::SimdPath::kAuto) {
+  float advance(int i, float duration, bool random_seek) {
+    float& t = time_s[i];
+    if (random_seek) {
+      t = next01() * duration;
+    } else {
+      t += 1.0f / 60.0f;
+      if (t > duration) t -= duration;
+    }
+    return t;
+  }
+  // raw: sample the raw clips through the cursor contexts; else the packed clips (stateless).
+  void update(const Rig& r, Scratch& s, bool random_seek, runtime::SimdPath path = runtime::SimdPath::kAuto,
+              bool raw = false) {
     for (int i = 0; i < 3; ++i) {
       const Clip& c = r.clips[static_cast<std::size_t>(i)];
-      float& t = time_s[i];
-      if (random_seek) {
-        t = next01() * c.duration_s;
-      } else {
-        t += 1.0f / 60.0f;
-        if (t > c.duration_s) t -= c.duration_s;
-      }
-      (void)runtime::sample_soa(c, r.skeleton, t, ctx[i], pose[i], path);
+      const float t = advance(i, c.duration_s, random_seek);
+      if (raw) (void)runtime::sample_soa(c, r.skeleton, t, ctx[i], s.pose[i], path);
+      else (void)compress::sample_packed(r.packed[static_cast<std::size_t>(i)], t, s.pose[i], path);
     }
-    const runtime::BlendInput in[] = {{pose[0], 0.5f}, {pose[1], 0.3f}, {pose[2], 0.2f}};
-    (void)runtime::blend_soa(in, rest, blended, path);
-    (void)runtime::local_to_model_soa(r.skeleton, blended, model, mat4(1.0f), path);
+    const runtime::BlendInput in[] = {{s.pose[0], 0.5f}, {s.pose[1], 0.3f}, {s.pose[2], 0.2f}};
+    (void)runtime::blend_soa(in, r.rest, s.blended, path);
+    (void)runtime::local_to_model_soa(r.skeleton, s.blended, model, mat4(1.0f), path);
   }
 };
+
+// path argument: 0 the best this CPU has, 1 scalar reference, 2 SSE2.
+constexpr runtime::SimdPath kPaths[] = {runtime::SimdPath::kAuto, runtime::SimdPath::kScalar, runtime::SimdPath::kSse2};
 
 void set_counters(benchmark::State& state, const Rig& r, std::size_t characters) {
   state.counters["characters"] = static_cast<double>(characters);
@@ -135,20 +173,57 @@ void run_pipeline(benchmark::State& state, bool random_seek) {
   const Rig* r = pick(state.range(0));
   if (!r) return state.SkipWithError("assets unavailable (set ANIMA_ASSETS_DIR)");
   const std::size_t n = static_cast<std::size_t>(state.range(1));
-  const auto path = state.range(2) == 0 ? runtime::SimdPath::kAuto : runtime::SimdPath::kScalar;
+  const auto path = kPaths[state.range(2)];
+  const bool raw = state.range(3) != 0;
   std::vector<Character> chars;
   chars.reserve(n);
   for (std::size_t i = 0; i < n; ++i) chars.emplace_back(*r, static_cast<std::uint32_t>(i + 1));
+  Scratch scratch(*r);
   for (auto _ : state) {
-    for (Character& c : chars) c.update(*r, random_seek, path);
+    for (Character& c : chars) c.update(*r, scratch, random_seek, path, raw);
     benchmark::ClobberMemory();
   }
   set_counters(state, *r, n);
-  state.SetLabel(r->label + (state.range(2) == 0 ? " " + std::string(runtime::to_string(runtime::best_path())) : " scalar"));
+  state.SetLabel(r->label + (raw ? " raw clips " : " packed clips ") + runtime::to_string(runtime::resolve(path)));
 }
 
 void BM_pipeline_forward(benchmark::State& state) { run_pipeline(state, false); }
 void BM_pipeline_random(benchmark::State& state) { run_pipeline(state, true); }
+
+// The update's stages one at a time on 100 pab / CesiumMan characters (range(1): 0 sample one
+// packed clip forward, 1 blend three poses, 2 local-to-model, 3 sample one raw clip forward
+// through its cursor context), to see where a character's time goes.
+void BM_pipeline_stage(benchmark::State& state) {
+  const Rig* r = pick(state.range(0));
+  if (!r) return state.SkipWithError("assets unavailable (set ANIMA_ASSETS_DIR)");
+  constexpr std::size_t kN = 100;
+  std::vector<Character> chars;
+  chars.reserve(kN);
+  for (std::size_t i = 0; i < kN; ++i) chars.emplace_back(*r, static_cast<std::uint32_t>(i + 1));
+  const int stage = static_cast<int>(state.range(1));
+  Scratch s(*r);
+  for (Character& c : chars) c.update(*r, s, false);
+  for (auto _ : state) {
+    for (Character& c : chars) {
+      if (stage == 0) {
+        (void)compress::sample_packed(r->packed[0], c.advance(0, r->clips[0].duration_s, false), s.pose[0]);
+      } else if (stage == 3) {
+        (void)runtime::sample_soa(r->clips[0], r->skeleton, c.advance(0, r->clips[0].duration_s, false), c.ctx[0], s.pose[0]);
+      } else if (stage == 1) {
+        const runtime::BlendInput in[] = {{s.pose[0], 0.5f}, {s.pose[1], 0.3f}, {s.pose[2], 0.2f}};
+        (void)runtime::blend_soa(in, r->rest, s.blended);
+      } else {
+        (void)runtime::local_to_model_soa(r->skeleton, s.blended, c.model);
+      }
+    }
+    benchmark::ClobberMemory();
+  }
+  set_counters(state, *r, kN);
+  state.SetLabel(r->label + (stage == 0   ? " sample 1 packed clip"
+                           : stage == 1 ? " blend 3"
+                           : stage == 2 ? " local-to-model"
+                                        : " sample 1 raw clip"));
+}
 
 // 1,000 characters per iteration over TBB's workers (range(1) threads; 0 = all cores).
 void BM_pipeline_batch(benchmark::State& state) {
@@ -161,9 +236,11 @@ void BM_pipeline_batch(benchmark::State& state) {
   std::vector<Character> chars;
   chars.reserve(kCharacters);
   for (std::size_t i = 0; i < kCharacters; ++i) chars.emplace_back(*r, static_cast<std::uint32_t>(i + 1));
+  tbb::enumerable_thread_specific<Scratch> scratch([r] { return Scratch(*r); });
   for (auto _ : state) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, kCharacters, 16), [&](const tbb::blocked_range<std::size_t>& b) {
-      for (std::size_t i = b.begin(); i < b.end(); ++i) chars[i].update(*r, false);
+      Scratch& s = scratch.local();
+      for (std::size_t i = b.begin(); i < b.end(); ++i) chars[i].update(*r, s, false);
     });
   }
   set_counters(state, *r, kCharacters);
@@ -204,9 +281,11 @@ void BM_skinning(benchmark::State& state) {
                  (mode == 0 ? " reference" : mode == 1 ? " sse2" : " sse2+tbb"));
 }
 
-// rig 0 = pab, 1 = CesiumMan; n characters per iteration; scalar 1 = the scalar reference path.
-BENCHMARK(BM_pipeline_forward)->ArgNames({"rig", "n", "scalar"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1}});
-BENCHMARK(BM_pipeline_random)->ArgNames({"rig", "n", "scalar"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1}});
+// rig 0 = pab, 1 = CesiumMan; n characters per iteration; path (kPaths); raw 1 = raw clips
+// through cursor contexts instead of the packed clips.
+BENCHMARK(BM_pipeline_forward)->ArgNames({"rig", "n", "path", "raw"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1, 2}, {0, 1}});
+BENCHMARK(BM_pipeline_random)->ArgNames({"rig", "n", "path", "raw"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1, 2}, {0, 1}});
+BENCHMARK(BM_pipeline_stage)->ArgNames({"rig", "stage"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}});
 BENCHMARK(BM_pipeline_batch)->ArgNames({"rig", "threads"})->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->UseRealTime();
 BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->Args({0, 0})->Args({0, 1})->Args({0, 2})->Args({1, 0})->Args({1, 1})->Args({1, 2})->UseRealTime();
 

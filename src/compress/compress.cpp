@@ -937,26 +937,25 @@ Status sample(const CompressedClip& clip, const Skeleton& skeleton, float time_s
   return sample_impl(clip, skeleton, time_s, out_local, context.cursors().data());
 }
 
-Result<ErrorStats> measure_error(const Clip& raw, const CompressedClip& compressed, const Skeleton& skeleton,
-                                 const Options& options, std::size_t max_samples) {
+Result<ErrorStats> measure_sampler_error(const Clip& raw, const Skeleton& skeleton, std::uint32_t n, float duration_s,
+                                         const PoseSampler& sample_pose, const Options& options, std::size_t max_samples) {
   if (auto s = check_options(options); !s) return s.error();
-  if (compressed.empty()) return make_error("compressed clip is empty", "compress::measure_error");
   const std::size_t jc = skeleton.joint_count();
-  if (compressed.joint_count() != jc || raw.joints.size() != jc)
-    return make_error("raw clip, compressed clip and skeleton disagree on the joint count", "compress::measure_error");
-  const std::uint32_t n = compressed.sample_count();
+  if (raw.joints.size() != jc)
+    return make_error("raw clip and skeleton disagree on the joint count", "compress::measure_error");
   const std::size_t count = max_samples > 0 ? std::min<std::size_t>(max_samples, n) : n;
   const float d = options.vertex_distance_cm / (100.0f * options.unit_m);
   const float to_cm = 100.0f * options.unit_m;
+  const float rate = n > 1 && duration_s > 0.0f ? float(n - 1) / duration_s : 0.0f;
   std::vector<Transform> la(jc), lb(jc);
   std::vector<mat4> ma(jc), mb(jc);
   std::vector<float> all;
   all.reserve(count * jc);
   ErrorStats st;
   for (std::size_t f = 0; f < count; ++f) {
-    const float t = (n <= 1) ? 0.0f : (f + 1 == n ? compressed.duration_s() : float(f) / compressed.sample_rate_hz());
+    const float t = (n <= 1 || rate == 0.0f) ? 0.0f : (f + 1 == n ? duration_s : float(f) / rate);
     ANIMA_CHECK(clip::sample(raw, skeleton, t, la));
-    ANIMA_CHECK(sample(compressed, skeleton, t, lb));
+    ANIMA_CHECK(sample_pose(t, lb));
     ANIMA_CHECK(skeleton::local_to_model(skeleton, la, ma));
     ANIMA_CHECK(skeleton::local_to_model(skeleton, lb, mb));
     for (std::size_t j = 0; j < jc; ++j) {
@@ -979,6 +978,18 @@ Result<ErrorStats> measure_error(const Clip& raw, const CompressedClip& compress
   }
   return st;
 }
+
+Result<ErrorStats> measure_error(const Clip& raw, const CompressedClip& compressed, const Skeleton& skeleton,
+                                 const Options& options, std::size_t max_samples) {
+  if (compressed.empty()) return make_error("compressed clip is empty", "compress::measure_error");
+  if (compressed.joint_count() != skeleton.joint_count())
+    return make_error("raw clip, compressed clip and skeleton disagree on the joint count", "compress::measure_error");
+  return measure_sampler_error(
+      raw, skeleton, compressed.sample_count(), compressed.duration_s(),
+      [&](float t, std::span<Transform> out) { return sample(compressed, skeleton, t, out); }, options, max_samples);
+}
+
+float source_rate_hz(const Clip& clip) { return source_rate(clip); }
 
 std::size_t raw_size_bytes(const CompressedClip& c) {
   return std::size_t(c.joint_count()) * c.sample_count() * 10 * sizeof(float);

@@ -24,6 +24,153 @@ inline void set_lane(SoaTransform& s, std::size_t l, const Transform& x) {
 
 constexpr float kMinTotalWeight = 1e-6f;
 
+#if ANIMA_RUNTIME_HAS_AVX2
+// SoaTransform as 10 rows of 4 floats: tx ty tz qx qy qz qw sx sy sz.
+constexpr int kRows = 10;
+static_assert(sizeof(SoaTransform) == kRows * 4 * sizeof(float));
+
+// Row r of groups g (low half) and g + 1 (high half).
+ANIMA_TARGET_AVX2 inline __m256 load_pair(const SoaTransform* p, int row) {
+  const float* f = &p->tx[0] + 4 * row;
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(f)), _mm_load_ps(f + 4 * kRows), 1);
+}
+ANIMA_TARGET_AVX2 inline void store_pair(SoaTransform* p, int row, __m256 v) {
+  float* f = &p->tx[0] + 4 * row;
+  _mm_store_ps(f, _mm256_castps256_ps128(v));
+  _mm_store_ps(f + 4 * kRows, _mm256_extractf128_ps(v, 1));
+}
+
+// Two groups (eight joints) per step; an odd last group goes through the same code with its
+// high half pointing at the low one (computed twice, stored once).
+ANIMA_TARGET_AVX2 void blend_avx2(std::span<const BlendInput> inputs, std::size_t first, float inv_total,
+                                  std::span<SoaTransform> out) {
+  const std::size_t groups = out.size();
+  for (std::size_t g = 0; g < groups; g += 2) {
+    const bool pair = g + 1 < groups;
+    __m256 acc[kRows];
+    for (__m256& a : acc) a = _mm256_setzero_ps();
+    const SoaTransform* ref = &inputs[first].pose[g];
+    SoaTransform tmp[2];
+    if (!pair) tmp[0] = tmp[1] = *ref;
+    const SoaTransform* rp = pair ? ref : tmp;
+    const __m256 rx = load_pair(rp, 3), ry = load_pair(rp, 4), rz = load_pair(rp, 5), rw = load_pair(rp, 6);
+    for (const BlendInput& in : inputs) {
+      if (!(in.weight > 0.0f)) continue;
+      const SoaTransform* p = &in.pose[g];
+      SoaTransform two[2];
+      if (!pair) {
+        two[0] = two[1] = *p;
+        p = two;
+      }
+      const __m256 w = _mm256_set1_ps(in.weight);
+      for (int r : {0, 1, 2, 7, 8, 9}) acc[r] = _mm256_fmadd_ps(load_pair(p, r), w, acc[r]);
+      const __m256 qx = load_pair(p, 3), qy = load_pair(p, 4), qz = load_pair(p, 5), qw = load_pair(p, 6);
+      // The hemisphere test rounds as the scalar and SSE2 paths do (no FMA), so a pose nearly
+      // orthogonal to the reference flips the same way on every path.
+      const __m256 d = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(qw, rw), _mm256_mul_ps(qx, rx)),
+                                     _mm256_add_ps(_mm256_mul_ps(qy, ry), _mm256_mul_ps(qz, rz)));
+      const __m256 ws = _mm256_xor_ps(w, _mm256_and_ps(_mm256_cmp_ps(d, _mm256_setzero_ps(), _CMP_LT_OQ), _mm256_set1_ps(-0.0f)));
+      acc[3] = _mm256_fmadd_ps(qx, ws, acc[3]);
+      acc[4] = _mm256_fmadd_ps(qy, ws, acc[4]);
+      acc[5] = _mm256_fmadd_ps(qz, ws, acc[5]);
+      acc[6] = _mm256_fmadd_ps(qw, ws, acc[6]);
+    }
+    const __m256 inv = _mm256_set1_ps(inv_total);
+    for (int r : {0, 1, 2, 7, 8, 9}) acc[r] = _mm256_mul_ps(acc[r], inv);
+    const __m256 len2 = _mm256_fmadd_ps(acc[3], acc[3], _mm256_fmadd_ps(acc[4], acc[4], _mm256_fmadd_ps(acc[5], acc[5], _mm256_mul_ps(acc[6], acc[6]))));
+    const __m256 len = _mm256_sqrt_ps(len2);
+    const __m256 positive = _mm256_cmp_ps(len, _mm256_setzero_ps(), _CMP_GT_OQ);
+    const __m256 il = _mm256_div_ps(_mm256_set1_ps(1.0f), len);
+    for (int r = 3; r < 6; ++r) acc[r] = _mm256_and_ps(positive, _mm256_mul_ps(acc[r], il));
+    acc[6] = _mm256_blendv_ps(_mm256_set1_ps(1.0f), _mm256_mul_ps(acc[6], il), positive);
+    if (pair) {
+      for (int r = 0; r < kRows; ++r) store_pair(&out[g], r, acc[r]);
+    } else {
+      for (int r = 0; r < kRows; ++r) _mm_store_ps(&out[g].tx[0] + 4 * r, _mm256_castps256_ps128(acc[r]));
+    }
+  }
+}
+
+// In-lane 4x4 transposes of both halves.
+#define ANIMA_TRANSPOSE4_PS256(r0, r1, r2, r3)               \
+  do {                                                     \
+    const __m256 t0 = _mm256_unpacklo_ps(r0, r1);          \
+    const __m256 t1 = _mm256_unpacklo_ps(r2, r3);          \
+    const __m256 t2 = _mm256_unpackhi_ps(r0, r1);          \
+    const __m256 t3 = _mm256_unpackhi_ps(r2, r3);          \
+    r0 = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0)); \
+    r1 = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2)); \
+    r2 = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0)); \
+    r3 = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2)); \
+  } while (0)
+
+// model = parent * local where local is affine (bottom row 0 0 0 1): three columns need three
+// terms, the translation column adds the parent's. FMA throughout.
+ANIMA_TARGET_AVX2 inline void mul_affine_fma(const float* a, const float* b, float* out) {
+  const __m128 a0 = _mm_loadu_ps(a), a1 = _mm_loadu_ps(a + 4), a2 = _mm_loadu_ps(a + 8), a3 = _mm_loadu_ps(a + 12);
+  __m128 r[4];
+  for (int i = 0; i < 3; ++i) {
+    const float* bi = b + 4 * i;
+    r[i] = _mm_fmadd_ps(a2, _mm_broadcast_ss(bi + 2), _mm_fmadd_ps(a1, _mm_broadcast_ss(bi + 1), _mm_mul_ps(a0, _mm_broadcast_ss(bi))));
+  }
+  r[3] = _mm_add_ps(_mm_fmadd_ps(a2, _mm_broadcast_ss(b + 14), _mm_fmadd_ps(a1, _mm_broadcast_ss(b + 13), _mm_mul_ps(a0, _mm_broadcast_ss(b + 12)))), a3);
+  for (int i = 0; i < 4; ++i) _mm_storeu_ps(out + 4 * i, r[i]);
+}
+
+ANIMA_TARGET_AVX2 void local_to_model_avx2(std::span<const int> parents, std::span<const SoaTransform> local,
+                                           std::span<mat4> model, const mat4& root) {
+  const std::size_t n = model.size();
+  const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f), zero = _mm256_setzero_ps();
+  for (std::size_t g = 0; g < local.size(); g += 2) {
+    const bool pair = g + 1 < local.size();
+    SoaTransform tmp[2];
+    const SoaTransform* s = &local[g];
+    if (!pair) {
+      tmp[0] = tmp[1] = local[g];
+      s = tmp;
+    }
+    const __m256 qx = load_pair(s, 3), qy = load_pair(s, 4), qz = load_pair(s, 5), qw = load_pair(s, 6);
+    const __m256 qxx = _mm256_mul_ps(qx, qx), qyy = _mm256_mul_ps(qy, qy), qzz = _mm256_mul_ps(qz, qz);
+    const __m256 qxz = _mm256_mul_ps(qx, qz), qxy = _mm256_mul_ps(qx, qy), qyz = _mm256_mul_ps(qy, qz);
+    const __m256 qwx = _mm256_mul_ps(qw, qx), qwy = _mm256_mul_ps(qw, qy), qwz = _mm256_mul_ps(qw, qz);
+    const __m256 sx = load_pair(s, 7), sy = load_pair(s, 8), sz = load_pair(s, 9);
+    __m256 c00 = _mm256_mul_ps(_mm256_sub_ps(one, _mm256_mul_ps(two, _mm256_add_ps(qyy, qzz))), sx);
+    __m256 c01 = _mm256_mul_ps(_mm256_mul_ps(two, _mm256_add_ps(qxy, qwz)), sx);
+    __m256 c02 = _mm256_mul_ps(_mm256_mul_ps(two, _mm256_sub_ps(qxz, qwy)), sx);
+    __m256 c03 = zero;
+    __m256 c10 = _mm256_mul_ps(_mm256_mul_ps(two, _mm256_sub_ps(qxy, qwz)), sy);
+    __m256 c11 = _mm256_mul_ps(_mm256_sub_ps(one, _mm256_mul_ps(two, _mm256_add_ps(qxx, qzz))), sy);
+    __m256 c12 = _mm256_mul_ps(_mm256_mul_ps(two, _mm256_add_ps(qyz, qwx)), sy);
+    __m256 c13 = zero;
+    __m256 c20 = _mm256_mul_ps(_mm256_mul_ps(two, _mm256_add_ps(qxz, qwy)), sz);
+    __m256 c21 = _mm256_mul_ps(_mm256_mul_ps(two, _mm256_sub_ps(qyz, qwx)), sz);
+    __m256 c22 = _mm256_mul_ps(_mm256_sub_ps(one, _mm256_mul_ps(two, _mm256_add_ps(qxx, qyy))), sz);
+    __m256 c23 = zero;
+    __m256 c30 = load_pair(s, 0), c31 = load_pair(s, 1), c32 = load_pair(s, 2), c33 = one;
+    ANIMA_TRANSPOSE4_PS256(c00, c01, c02, c03);
+    ANIMA_TRANSPOSE4_PS256(c10, c11, c12, c13);
+    ANIMA_TRANSPOSE4_PS256(c20, c21, c22, c23);
+    ANIMA_TRANSPOSE4_PS256(c30, c31, c32, c33);
+    const __m256 c0[4] = {c00, c01, c02, c03}, c1[4] = {c10, c11, c12, c13}, c2[4] = {c20, c21, c22, c23},
+                 c3[4] = {c30, c31, c32, c33};
+    for (std::size_t h = 0; h < (pair ? 2u : 1u); ++h)
+      for (std::size_t l = 0; l < kLanes; ++l) {
+        const std::size_t j = (g + h) * kLanes + l;
+        if (j >= n) break;
+        float* m = &model[j][0][0];
+        _mm_storeu_ps(m, h ? _mm256_extractf128_ps(c0[l], 1) : _mm256_castps256_ps128(c0[l]));
+        _mm_storeu_ps(m + 4, h ? _mm256_extractf128_ps(c1[l], 1) : _mm256_castps256_ps128(c1[l]));
+        _mm_storeu_ps(m + 8, h ? _mm256_extractf128_ps(c2[l], 1) : _mm256_castps256_ps128(c2[l]));
+        _mm_storeu_ps(m + 12, h ? _mm256_extractf128_ps(c3[l], 1) : _mm256_castps256_ps128(c3[l]));
+      }
+  }
+  for (std::size_t j = 0; j < n; ++j) {
+    const int p = parents[j];
+    mul_affine_fma(p < 0 ? &root[0][0] : &model[static_cast<std::size_t>(p)][0][0], &model[j][0][0], &model[j][0][0]);
+  }
+}
+#endif
+
 }  // namespace
 
 Status blend_soa(std::span<const BlendInput> inputs, std::span<const SoaTransform> rest,
@@ -52,9 +199,15 @@ Status blend_soa(std::span<const BlendInput> inputs, std::span<const SoaTransfor
     return ok();
   }
   const float inv_total = 1.0f / total;
-  if (path == SimdPath::kAuto) path = best_path();
+  path = resolve(path);
+#if ANIMA_RUNTIME_HAS_AVX2
+  if (path == SimdPath::kAvx2) {
+    blend_avx2(inputs, static_cast<std::size_t>(first), inv_total, out);
+    return ok();
+  }
+#endif
 #if ANIMA_RUNTIME_HAS_SSE2
-  if (path == SimdPath::kSse2) {
+  if (simd::is_sse2(path)) {
     using namespace simd;
     for (std::size_t g = 0; g < groups; ++g) {
       const SoaTransform& ref = inputs[static_cast<std::size_t>(first)].pose[g];
@@ -111,9 +264,15 @@ Status local_to_model_soa(const Skeleton& skeleton, std::span<const SoaTransform
                       std::to_string(model.size()) + " matrices; the skeleton needs " + std::to_string(soa_size(n)) +
                       " and " + std::to_string(n));
   const auto parents = skeleton.parents();
-  if (path == SimdPath::kAuto) path = best_path();
+  path = resolve(path);
+#if ANIMA_RUNTIME_HAS_AVX2
+  if (path == SimdPath::kAvx2) {
+    local_to_model_avx2(parents, local, model, root);
+    return ok();
+  }
+#endif
 #if ANIMA_RUNTIME_HAS_SSE2
-  if (path == SimdPath::kSse2) {
+  if (simd::is_sse2(path)) {
     // Pass 1: every local matrix, four at a time, written where its model matrix goes.
     // Pass 2: the hierarchy in place (parents come first, so model[p] is final when j reads it).
     const __m128 one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f), zero = _mm_setzero_ps();
@@ -168,9 +327,9 @@ Status build_palette(std::span<const mat4> model, std::span<const mat4> inverse_
     return make_error("runtime::build_palette: model (" + std::to_string(model.size()) + "), inverse bind (" +
                       std::to_string(inverse_bind.size()) + ") and palette (" + std::to_string(palette.size()) +
                       ") must have the same size");
-  if (path == SimdPath::kAuto) path = best_path();
+  path = resolve(path);
 #if ANIMA_RUNTIME_HAS_SSE2
-  if (path == SimdPath::kSse2) {
+  if (simd::is_sse2(path)) {
     for (std::size_t j = 0; j < model.size(); ++j)
       simd::mat4_mul(&model[j][0][0], &inverse_bind[j][0][0], &palette[j][0][0]);
     return ok();

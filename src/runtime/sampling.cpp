@@ -13,16 +13,27 @@ const char* to_string(SimdPath p) {
     case SimdPath::kAuto: return "auto";
     case SimdPath::kScalar: return "scalar";
     case SimdPath::kSse2: return "sse2";
+    case SimdPath::kAvx2: return "avx2";
   }
   return "?";
 }
 
 SimdPath best_path() {
+#if ANIMA_RUNTIME_HAS_AVX2
+  static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  if (avx2) return SimdPath::kAvx2;
+#endif
 #if ANIMA_RUNTIME_HAS_SSE2
   return SimdPath::kSse2;
 #else
   return SimdPath::kScalar;
 #endif
+}
+
+SimdPath resolve(SimdPath p) {
+  const SimdPath best = best_path();
+  if (p == SimdPath::kAuto) return best;
+  return static_cast<std::uint8_t>(p) > static_cast<std::uint8_t>(best) ? best : p;
 }
 
 namespace {
@@ -322,13 +333,13 @@ Status sample_soa(const Clip& clip, const Skeleton& skeleton, float time_s, Samp
                   std::span<SoaTransform> out, SimdPath path) {
   const std::size_t n = skeleton.joint_count();
   ANIMA_CHECK(check(clip, skeleton, ctx, out.size(), soa_size(n), "runtime::sample_soa"));
-  if (path == SimdPath::kAuto) path = best_path();
+  path = resolve(path);
   const float t = std::clamp(time_s, 0.0f, clip.duration_s);
   const auto rest = skeleton.rest_pose();
   ctx.locate_all(t);
   const Transform identity{};
 #if ANIMA_RUNTIME_HAS_SSE2
-  if (path == SimdPath::kSse2) {
+  if (simd::is_sse2(path)) {
     // Raw clips keep every track's keys in its own array, so an update touches one or two cache
     // lines per track; requesting them all first lets the misses overlap instead of stalling
     // the gather one track at a time.
@@ -343,7 +354,7 @@ Status sample_soa(const Clip& clip, const Skeleton& skeleton, float time_s, Samp
   for (std::size_t g = 0; g < out.size(); ++g) {
     SoaTransform& o = out[g];
 #if ANIMA_RUNTIME_HAS_SSE2
-    if (path == SimdPath::kSse2) {
+    if (simd::is_sse2(path)) {
       if (ctx.linear_group(g, 0) && ctx.linear_group(g, 1) && ctx.linear_group(g, 2)) {
         const std::size_t j = g * 4;
         const JointTrack* tr[4] = {&clip.joints[j], &clip.joints[j + 1], &clip.joints[j + 2], &clip.joints[j + 3]};

@@ -8,9 +8,23 @@
 #else
 #define ANIMA_RUNTIME_HAS_SSE2 0
 #endif
+// AVX2 + FMA code is compiled per function (target attributes) and chosen at run time.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define ANIMA_RUNTIME_HAS_AVX2 1
+#define ANIMA_TARGET_AVX2 __attribute__((target("avx2,fma")))
+#include <immintrin.h>
+#else
+#define ANIMA_RUNTIME_HAS_AVX2 0
+#define ANIMA_TARGET_AVX2
+#endif
+
+#include "anima/runtime/runtime.h"
 
 #if ANIMA_RUNTIME_HAS_SSE2
 namespace anima::runtime::simd {
+
+// The SSE2 code serves kSse2 and, where a job has no AVX2 version, kAvx2.
+inline bool is_sse2(SimdPath p) { return p == SimdPath::kSse2 || p == SimdPath::kAvx2; }
 
 struct Quat4 {
   __m128 x, y, z, w;

@@ -101,7 +101,7 @@ void skin_range_sse2(const skin::LinearSkinningJob& job, std::size_t begin, std:
 
 void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path) {
 #if ANIMA_RUNTIME_HAS_SSE2
-  if (path == SimdPath::kSse2) return skin_range_sse2(job, begin, end);
+  if (simd::is_sse2(path)) return skin_range_sse2(job, begin, end);
 #endif
   // Validated already; run() re-validates the sub-range, which cannot fail.
   (void)sub_job(job, begin, end).run();
@@ -119,7 +119,7 @@ std::string strip_spaces(std::string_view s) {
 
 Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& options) {
   ANIMA_CHECK(job.validate());
-  const SimdPath path = options.path == SimdPath::kAuto ? best_path() : options.path;
+  const SimdPath path = resolve(options.path);
   const std::size_t n = job.in_positions.size();
   if (!options.parallel || n <= options.grain) {
     skin_range(job, 0, n, path);

@@ -116,6 +116,17 @@ float soa_diff(const SoaTransform& a, const SoaTransform& b) {
   for (std::size_t i = 0; i < sizeof(SoaTransform) / sizeof(float); ++i) m = std::max(m, rel_diff(pa[i], pb[i]));
   return m;
 }
+// Per column, relative to the column's largest entry: a translation that is the small sum of
+// large terms (centimetre rigs) is judged against the terms' size, as rounding is.
+float mat_col_diff(const mat4& a, const mat4& b) {
+  float m = 0.0f;
+  for (int c = 0; c < 4; ++c) {
+    float scale = 1.0f;
+    for (int r = 0; r < 4; ++r) scale = std::max({scale, std::abs(a[c][r]), std::abs(b[c][r])});
+    for (int r = 0; r < 4; ++r) m = std::max(m, std::abs(a[c][r] - b[c][r]) / scale);
+  }
+  return m;
+}
 float mat_diff(const mat4& a, const mat4& b) {
   float m = 0.0f;
   for (int c = 0; c < 4; ++c)
@@ -202,7 +213,7 @@ TEST(RuntimeSampling, TracksWithEqualKeyTimesShareOneCursor) {
 }
 
 TEST(RuntimeSoa, Sse2SamplingMatchesScalarOnEveryClip) {
-  if (runtime::best_path() != SimdPath::kSse2) GTEST_SKIP() << "no SSE2 on this CPU";
+  if (runtime::best_path() == SimdPath::kScalar) GTEST_SKIP() << "no SSE2 on this CPU";
   for (const Case& c : all_cases()) {
     SCOPED_TRACE(c.label);
     const std::size_t n = c.skeleton.joint_count(), g = runtime::soa_size(n);
@@ -262,8 +273,8 @@ TEST(RuntimeBlend, WeightedAverageShortestArcAndRest) {
   ASSERT_TRUE(runtime::to_soa(ta, std::span(&a, 1)).has_value());
   ASSERT_TRUE(runtime::to_soa(tb, std::span(&b, 1)).has_value());
   ASSERT_TRUE(runtime::to_soa(tr, std::span(&rest, 1)).has_value());
-  for (SimdPath p : {SimdPath::kScalar, SimdPath::kSse2}) {
-    SCOPED_TRACE(runtime::to_string(p));
+  for (SimdPath p : {SimdPath::kScalar, SimdPath::kSse2, SimdPath::kAvx2}) {
+    SCOPED_TRACE(runtime::to_string(runtime::resolve(p)));
     const runtime::BlendInput in[] = {{std::span(&a, 1), 0.25f}, {std::span(&b, 1), 0.75f}};
     SoaTransform out{};
     ASSERT_TRUE(runtime::blend_soa(in, std::span(&rest, 1), std::span(&out, 1), p).has_value());
@@ -294,19 +305,21 @@ TEST(RuntimeBlend, WeightedAverageShortestArcAndRest) {
 }
 
 TEST(RuntimeSoa, BlendLocalToModelPaletteSse2MatchScalarOnEveryClip) {
-  if (runtime::best_path() != SimdPath::kSse2) GTEST_SKIP() << "no SSE2 on this CPU";
+  if (runtime::best_path() == SimdPath::kScalar) GTEST_SKIP() << "no SSE2 on this CPU";
+  const bool avx2 = runtime::best_path() == SimdPath::kAvx2;
+  if (!avx2) std::printf("  no AVX2 + FMA on this CPU: only SSE2 is compared\n");
   const auto cases = all_cases();
   // Blend each clip with itself half a cycle later and with the rest pose (three inputs).
   for (const Case& c : cases) {
     SCOPED_TRACE(c.label);
     const std::size_t n = c.skeleton.joint_count(), g = runtime::soa_size(n);
-    std::vector<SoaTransform> p0(g), p1(g), rest(g), b_scalar(g), b_sse(g);
+    std::vector<SoaTransform> p0(g), p1(g), rest(g), b_scalar(g), b_sse(g), b_avx(g);
     ASSERT_TRUE(runtime::to_soa(c.skeleton.rest_pose(), rest).has_value());
-    std::vector<mat4> m_ref(n), m_scalar(n), m_sse(n), pal_ref(n), pal_sse(n), inv(n);
+    std::vector<mat4> m_ref(n), m_scalar(n), m_sse(n), m_avx(n), pal_ref(n), pal_sse(n), inv(n);
     std::vector<Transform> aos(n);
     for (std::size_t j = 0; j < n; ++j) inv[j] = glm::inverse(glm::translate(mat4(1.0f), vec3(0.1f * j, 1.0f, 0)));
     runtime::SamplingContext c0(c.clip), c1(c.clip);
-    float blend_worst = 0.0f, model_worst = 0.0f, pal_worst = 0.0f;
+    float blend_worst = 0.0f, model_worst = 0.0f, pal_worst = 0.0f, blend_avx = 0.0f, model_avx = 0.0f;
     const mat4 root = glm::translate(mat4(1.0f), vec3(1.0f, 2.0f, 3.0f));
     for (float t : sample_times(c.clip)) {
       ASSERT_TRUE(runtime::sample_soa(c.clip, c.skeleton, t, c0, p0).has_value());
@@ -314,21 +327,31 @@ TEST(RuntimeSoa, BlendLocalToModelPaletteSse2MatchScalarOnEveryClip) {
       const runtime::BlendInput in[] = {{p0, 0.5f}, {p1, 0.3f}, {rest, 0.2f}};
       ASSERT_TRUE(runtime::blend_soa(in, rest, b_scalar, SimdPath::kScalar).has_value());
       ASSERT_TRUE(runtime::blend_soa(in, rest, b_sse, SimdPath::kSse2).has_value());
-      for (std::size_t i = 0; i < g; ++i) blend_worst = std::max(blend_worst, soa_diff(b_scalar[i], b_sse[i]));
+      ASSERT_TRUE(runtime::blend_soa(in, rest, b_avx, SimdPath::kAvx2).has_value());
+      for (std::size_t i = 0; i < g; ++i) {
+        blend_worst = std::max(blend_worst, soa_diff(b_scalar[i], b_sse[i]));
+        blend_avx = std::max(blend_avx, soa_diff(b_scalar[i], b_avx[i]));
+      }
       ASSERT_TRUE(runtime::from_soa(b_scalar, aos).has_value());
       ASSERT_TRUE(skeleton::local_to_model(c.skeleton, aos, m_ref, root).has_value());
       ASSERT_TRUE(runtime::local_to_model_soa(c.skeleton, b_scalar, m_scalar, root, SimdPath::kScalar).has_value());
       ASSERT_TRUE(runtime::local_to_model_soa(c.skeleton, b_scalar, m_sse, root, SimdPath::kSse2).has_value());
+      ASSERT_TRUE(runtime::local_to_model_soa(c.skeleton, b_scalar, m_avx, root, SimdPath::kAvx2).has_value());
       ASSERT_TRUE(skin::build_palette(m_ref, inv, pal_ref).has_value());
       ASSERT_TRUE(runtime::build_palette(m_sse, inv, pal_sse, SimdPath::kSse2).has_value());
       for (std::size_t j = 0; j < n; ++j) {
         model_worst = std::max({model_worst, mat_diff(m_ref[j], m_scalar[j]), mat_diff(m_ref[j], m_sse[j])});
         pal_worst = std::max(pal_worst, mat_diff(pal_ref[j], pal_sse[j]));
+        model_avx = std::max(model_avx, mat_col_diff(m_ref[j], m_avx[j]));
       }
     }
-    std::printf("  %-40s blend %.2e model %.2e palette %.2e\n", c.label.c_str(), static_cast<double>(blend_worst),
-                static_cast<double>(model_worst), static_cast<double>(pal_worst));
+    std::printf("  %-40s blend %.2e model %.2e palette %.2e; avx2 (FMA) blend %.2e model %.2e\n", c.label.c_str(),
+                static_cast<double>(blend_worst), static_cast<double>(model_worst), static_cast<double>(pal_worst),
+                static_cast<double>(blend_avx), static_cast<double>(model_avx));
     EXPECT_LE(blend_worst, 1e-6f);
+    // FMA rounds once where mul + add round twice: close to, not equal to, GLM's order.
+    EXPECT_LE(blend_avx, 1e-6f);
+    EXPECT_LE(model_avx, 1e-5f);  // per column, after up to 20 levels of hierarchy
     EXPECT_EQ(model_worst, 0.0f);  // same operation order as GLM: bit-identical
     EXPECT_EQ(pal_worst, 0.0f);
   }

@@ -32,6 +32,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -131,6 +132,16 @@ struct ErrorStats {
 // the compressed clip's grid (or the first `max_samples` samples when > 0).
 Result<ErrorStats> measure_error(const Clip& raw, const CompressedClip& compressed, const Skeleton& skeleton,
                                  const Options& options = {}, std::size_t max_samples = 0);
+
+// The metric for any sampler of `raw` on a grid of sample_count frames over [0, duration_s]:
+// sample(t, out_local) fills a local pose. measure_error and measure_packed_error use it.
+using PoseSampler = std::function<Status(float time_s, std::span<Transform> out_local)>;
+Result<ErrorStats> measure_sampler_error(const Clip& raw, const Skeleton& skeleton, std::uint32_t sample_count,
+                                         float duration_s, const PoseSampler& sample, const Options& options = {},
+                                         std::size_t max_samples = 0);
+
+// The source frame rate the builders use when Options::sample_rate_hz is 0 (see the top).
+float source_rate_hz(const Clip& clip);
 
 // ACL's raw size: joint_count * sample_count * 10 floats (translation, rotation, scale).
 std::size_t raw_size_bytes(const CompressedClip& compressed);

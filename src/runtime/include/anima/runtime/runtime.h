@@ -28,12 +28,16 @@
 
 namespace anima::runtime {
 
-// Which implementation a job runs. kAuto picks the fastest the CPU supports (SSE2 is the x86-64
-// baseline; other CPUs get kScalar).
-enum class SimdPath : std::uint8_t { kAuto = 0, kScalar = 1, kSse2 = 2 };
+// Which implementation a job runs. kAuto picks the fastest the CPU supports, checked at run time:
+// kAvx2 (AVX2 + FMA) where the CPU has it, else kSse2 (the x86-64 baseline); other CPUs get
+// kScalar. A job without an AVX2 version runs its SSE2 one for kAvx2. Asking for a path the CPU
+// lacks runs the best one it has.
+enum class SimdPath : std::uint8_t { kAuto = 0, kScalar = 1, kSse2 = 2, kAvx2 = 3 };
 const char* to_string(SimdPath p);
 // What kAuto resolves to on this machine.
 SimdPath best_path();
+// `p` with kAuto resolved and paths this CPU lacks lowered to the best it has.
+SimdPath resolve(SimdPath p);
 
 // Four joints in structure-of-arrays form: lane l of group g is joint 4 g + l. Padding lanes
 // past the joint count hold the identity transform.
