@@ -753,6 +753,96 @@ CompressedClip CompressedClip::adopt(std::unique_ptr<std::uint8_t[]> data, std::
   return c;
 }
 
+Result<CompressedClip> CompressedClip::from_bytes(std::span<const std::uint8_t> bytes) {
+  const std::string where = "compressed clip";
+  auto fail = [&](const std::string& what) { return make_error(what, where); };
+  if (bytes.size() < sizeof(Header)) return fail("block of " + std::to_string(bytes.size()) + " bytes is shorter than its header");
+  Header h;
+  std::memcpy(&h, bytes.data(), sizeof h);
+  if (h.magic != kMagic) return fail("bad magic (not a compressed clip)");
+  if (h.version != kLayoutVersion) return fail("layout version " + std::to_string(h.version) + ", expected " + std::to_string(kLayoutVersion));
+  if (h.total != bytes.size()) return fail("header says " + std::to_string(h.total) + " bytes, block has " + std::to_string(bytes.size()));
+  if (h.joint_count == 0 || h.joint_count > (1u << 20)) return fail("joint count " + std::to_string(h.joint_count) + " out of range");
+  if (h.sample_count == 0 || h.sample_count > kMaxSamples) return fail("sample count " + std::to_string(h.sample_count) + " out of range");
+  if (!std::isfinite(h.duration) || h.duration < 0.0f || !std::isfinite(h.sample_rate) || h.sample_rate < 0.0f ||
+      (h.sample_count > 1 && !(h.sample_rate > 0.0f)))
+    return fail("duration or sample rate is not a finite number >= 0");
+  if (h.words_per_track != (h.sample_count + 63) / 64 || h.segments_per_track != (h.sample_count + kSegmentFrames - 1) / kSegmentFrames)
+    return fail("bitset words or segment count disagree with the sample count");
+  const std::uint64_t total = h.total;
+  auto inside = [&](std::uint64_t off, std::uint64_t len, std::uint64_t align) {
+    return off % align == 0 && off <= total && len <= total - off;
+  };
+  const std::uint64_t tracks = 3ull * h.joint_count;
+  if (h.off_kinds != sizeof(Header) + std::uint64_t(h.name_len) || !inside(h.off_kinds, tracks, 1))
+    return fail("name or track kinds outside the block");
+  const std::uint8_t* d = bytes.data();
+  std::uint64_t consts = 0, anims = 0;
+  for (std::uint64_t i = 0; i < tracks; ++i) {
+    const std::uint8_t k = d[h.off_kinds + i];
+    if (k > kAnimated) return fail("track " + std::to_string(i) + " has kind " + std::to_string(k));
+    consts += k == kConstant;
+    anims += k == kAnimated;
+  }
+  if (consts != h.const_count || anims != h.anim_count) return fail("track counts disagree with the track kinds");
+  if (!inside(h.off_const, consts * 12, 4) || !inside(h.off_anim, anims * sizeof(AnimTrack), 4))
+    return fail("constant or animated track table outside the block");
+  for (std::uint64_t i = 0; i < consts * 3; ++i) {
+    float v;
+    std::memcpy(&v, d + h.off_const + 4 * i, 4);
+    if (!std::isfinite(v)) return fail("constant value " + std::to_string(i) + " is not finite");
+  }
+  // Per animated track: its flags, bit rate, ranges and kept keys, in the order sample() walks them.
+  std::uint64_t bitset_tracks = 0, seg_tracks = 0, stream_bits = 0;
+  std::vector<AnimTrack> list(anims);
+  if (anims) std::memcpy(list.data(), d + h.off_anim, anims * sizeof(AnimTrack));
+  std::uint64_t ai = 0;
+  for (std::uint64_t i = 0; i < tracks; ++i) {
+    if (d[h.off_kinds + i] != kAnimated) continue;
+    const AnimTrack& a = list[ai];
+    const std::string at = "animated track " + std::to_string(ai++);
+    if ((a.type & 3) != i % 3 || (a.type & ~std::uint8_t(3 | kSegmented | kAllKept)) != 0) return fail(at + ": bad type flags");
+    if (!((a.bits >= 1 && a.bits <= 20) || a.bits == kRawBits)) return fail(at + ": bit rate " + std::to_string(a.bits));
+    for (int c = 0; c < 3; ++c)
+      if (!std::isfinite(a.min[c]) || !std::isfinite(a.ext[c]) || a.ext[c] < 0.0f) return fail(at + ": range is not finite");
+    if (a.type & kAllKept) {
+      if (a.kept != h.sample_count) return fail(at + ": all keys kept but " + std::to_string(a.kept) + " counted");
+    } else {
+      ++bitset_tracks;
+    }
+    if (a.type & kSegmented) ++seg_tracks;
+    stream_bits += std::uint64_t(a.kept) * std::uint64_t(key_bits(a.type & 3, a.bits));
+  }
+  const std::uint64_t words = h.words_per_track;
+  if (!inside(h.off_bitsets, bitset_tracks * words * 8, 8) || !inside(h.off_ranks, bitset_tracks * words * 2, 2) ||
+      !inside(h.off_segs, seg_tracks * h.segments_per_track * kSegmentBytes, 1) ||
+      !inside(h.off_stream, (stream_bits + 7) / 8 + 8, 1))
+    return fail("bitsets, ranks, segments or key stream outside the block");
+  // Bitsets: frame 0 kept (the sampler walks back to it), nothing past the last frame, ranks
+  // equal to the popcounts before each word, and the kept count to the total.
+  std::uint64_t b = 0;
+  for (const AnimTrack& a : list) {
+    if (a.type & kAllKept) continue;
+    std::uint64_t before = 0;
+    for (std::uint64_t w = 0; w < words; ++w) {
+      std::uint64_t bits;
+      std::uint16_t rank;
+      std::memcpy(&bits, d + h.off_bitsets + 8 * (b * words + w), 8);
+      std::memcpy(&rank, d + h.off_ranks + 2 * (b * words + w), 2);
+      if (w == 0 && !(bits & 1)) return fail("a key bitset does not keep frame 0");
+      const std::uint64_t used = h.sample_count - 64 * w;
+      if (used < 64 && (bits >> used) != 0) return fail("a key bitset keeps frames past the end");
+      if (rank != before) return fail("a key rank disagrees with its bitset");
+      before += std::uint64_t(std::popcount(bits));
+    }
+    if (before != a.kept) return fail("a kept-key count disagrees with its bitset");
+    ++b;
+  }
+  auto data = std::make_unique<std::uint8_t[]>(bytes.size());
+  std::memcpy(data.get(), bytes.data(), bytes.size());
+  return adopt(std::move(data), bytes.size());
+}
+
 std::string_view CompressedClip::name() const {
   if (empty()) return {};
   return {reinterpret_cast<const char*>(data_.get()) + sizeof(Header), header(data_.get()).name_len};

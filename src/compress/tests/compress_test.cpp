@@ -414,3 +414,45 @@ TEST(Compress, SinglePoseAndTooLongClips) {
 
 }  // namespace
 }  // namespace anima
+
+namespace anima {
+namespace {
+
+TEST(CompressedBytes, FromBytesAcceptsItsOwnAndRejectsDamage) {
+  procedural::HumanoidOptions ho;
+  ho.mesh_detail = 1;
+  const Skeleton skel = procedural::make_humanoid_skeleton(ho);
+  auto cyc = procedural::make_locomotion_cycle(procedural::Gait::kWalk, ho);
+  ASSERT_TRUE(cyc.has_value());
+  auto c = compress::compress_clip(cyc->clip, skel);
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  const std::vector<std::uint8_t> bytes(c->bytes().begin(), c->bytes().end());
+  auto back = CompressedClip::from_bytes(bytes);
+  ASSERT_TRUE(back.has_value()) << back.error().message();
+  std::vector<Transform> a(skel.joint_count()), b(skel.joint_count());
+  for (float t : {0.0f, 0.31f, 0.77f}) {
+    ASSERT_TRUE(compress::sample(*c, skel, t, a).has_value());
+    ASSERT_TRUE(compress::sample(*back, skel, t, b).has_value());
+    for (std::size_t j = 0; j < a.size(); ++j) EXPECT_TRUE(a[j].rotation == b[j].rotation && a[j].translation == b[j].translation);
+  }
+  for (std::size_t len : {std::size_t(0), std::size_t(12), bytes.size() / 2, bytes.size() - 1})
+    EXPECT_FALSE(CompressedClip::from_bytes(std::span(bytes.data(), len)).has_value()) << len;
+  // Every byte of the block flipped in turn: rejected, or accepted and then sampled without a
+  // fault (a changed key code or range is still a valid clip). The sanitizer build checks reads.
+  std::size_t rejected = 0;
+  for (std::size_t at = 0; at < bytes.size(); ++at) {
+    std::vector<std::uint8_t> bad = bytes;
+    bad[at] ^= 0xA5;
+    auto r = CompressedClip::from_bytes(bad);
+    if (!r) {
+      ++rejected;
+      continue;
+    }
+    for (float t : {0.0f, 0.5f, 1e6f}) (void)compress::sample(*r, skel, t, a);
+  }
+  EXPECT_GT(rejected, 0u);
+  std::printf("[ damage   ] %zu of %zu single-byte flips rejected\n", rejected, bytes.size());
+}
+
+}  // namespace
+}  // namespace anima

@@ -69,6 +69,11 @@ class CompressedClip {
   };
   Stats stats() const;
 
+  // Checks a block from outside (a file) against everything sample() relies on: header, track
+  // kinds and counts, table offsets and sizes, bit rates, finite ranges and constants, key
+  // bitsets and ranks, the key stream's length. On success the clip owns a copy.
+  static Result<CompressedClip> from_bytes(std::span<const std::uint8_t> bytes);
+
   // Internal: wraps a block made by the builder (its layout is private to compress.cpp).
   static CompressedClip adopt(std::unique_ptr<std::uint8_t[]> data, std::size_t size);
 
