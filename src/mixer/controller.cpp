@@ -131,6 +131,7 @@ Result<int> Controller::add_track(const Clip& clip, TrackDesc desc) {
   t.time = desc.position_s;
   if (desc.mode == PlaybackMode::kClamp) t.time = std::clamp(t.time, 0.0, static_cast<double>(clip.duration_s));
   t.pose.resize(skeleton_->joint_count());
+  t.cursors.bind(clip);
   if (desc.sync_group >= 0) {
     if (Group* g = group(desc.sync_group)) {
       t.time = g->phase * clip.duration_s;
@@ -572,7 +573,8 @@ Status Controller::evaluate(std::span<Transform> out) {
   for (Track& t : tracks_) {
     if (!t.d.enabled || !(t.d.weight > 0.0f)) continue;
     const float p = static_cast<float>(map_time(t.time, t.clip->duration_s, t.d.mode).position);
-    ANIMA_CHECK(clip::sample(*t.clip, *skeleton_, p, t.pose));
+    if (!t.cursors.bound_to(*t.clip)) t.cursors.bind(*t.clip);  // bound in add_track; clips must not change
+    ANIMA_CHECK(runtime::sample(*t.clip, *skeleton_, p, t.cursors, t.pose));
   }
   const auto rest = skeleton_->rest_pose();
   std::copy(rest.begin(), rest.end(), out.begin());

@@ -12,7 +12,7 @@
 #include "anima/render/context.h"
 #include "anima/io/png.h"
 #include "anima/render/image.h"
-#include "anima/render/locomotion.h"
+#include "anima/mixer/controller.h"
 #include "anima/render/renderer.h"
 #include "anima/render/video.h"
 
@@ -46,32 +46,41 @@ Result<DemoOutputs> render_demo(const Asset& asset, const DemoSettings& settings
   if (settings.video) outputs.video = settings.out_dir / "demo.mp4";
   const int frames = outputs.frames;
   const float dt = 1.0f / static_cast<float>(settings.fps);
-  // Walk for the first half, crossfade into the run around the middle.
+  // The animation controller plays walk and run in one sync group (feet stay in step at any
+  // blend), walking for the first half and cross-fading into the run around the middle. Root
+  // motion is taken out of the pose and moves the character instead.
   const float fade_start = 0.5f * settings.seconds - 0.5f * settings.crossfade_s;
-  auto run_weight = [&](float t) {
-    if (settings.crossfade_s <= 0.0f) return t >= fade_start ? 1.0f : 0.0f;
-    const float x = std::clamp((t - fade_start) / settings.crossfade_s, 0.0f, 1.0f);
-    return x * x * (3.0f - 2.0f * x);
-  };
+  mixer::ControllerOptions copt;
+  copt.root_joint = 0;
+  copt.remove_root_motion = true;
+  ANIMA_TRY(mixer::Controller controller, mixer::Controller::create(asset.skeleton, copt));
+  mixer::TrackDesc walk_track, run_track;
+  walk_track.sync_group = run_track.sync_group = 0;
+  run_track.weight = 0.0f;
+  run_track.enabled = false;
+  ANIMA_TRY(const int walk_index, controller.add_track(asset.clips[static_cast<std::size_t>(walk)], walk_track));
+  ANIMA_TRY(const int run_index, controller.add_track(asset.clips[static_cast<std::size_t>(run)], run_track));
+  ANIMA_CHECK(controller.cross_fade(walk_index, run_index, fade_start, std::max(settings.crossfade_s, 0.0f)));
 
   // Pass 1: poses and bounds of every frame, so the camera can follow with a centred average.
   const std::size_t joints = asset.skeleton.joint_count();
-  ANIMA_TRY(LocomotionMixer mixer, LocomotionMixer::create(asset.skeleton, asset.clips[static_cast<std::size_t>(walk)],
-                                                           asset.clips[static_cast<std::size_t>(run)], 0));
-  const vec3 start = mixer.root_offset();
   std::vector<Transform> local(joints);
   std::vector<mat4> models(joints * static_cast<std::size_t>(frames));
   std::vector<Bounds> bounds(static_cast<std::size_t>(frames));
+  vec3 position(0.0f);
+  float yaw = 0.0f;
   for (int f = 0; f < frames; ++f) {
-    const float t = static_cast<float>(f) * dt;
-    if (f > 0) mixer.advance(dt, run_weight(t));
-    else mixer.advance(0.0f, run_weight(t));
-    ANIMA_CHECK(mixer.pose(local));
+    ANIMA_CHECK(controller.update(f > 0 ? dt : 0.0f));
+    const mixer::RootMotion& m = controller.root_motion();
+    position += glm::angleAxis(yaw, vec3(0, 1, 0)) * m.translation;
+    yaw += m.yaw_rad;
+    ANIMA_CHECK(controller.evaluate(local));
+    const mat4 placement = glm::translate(mat4(1.0f), position) * glm::mat4_cast(glm::angleAxis(yaw, vec3(0, 1, 0)));
     std::span<mat4> model(models.data() + static_cast<std::size_t>(f) * joints, joints);
-    ANIMA_CHECK(skeleton::local_to_model(asset.skeleton, local, model));
+    ANIMA_CHECK(skeleton::local_to_model(asset.skeleton, local, model, placement));
     ANIMA_TRY(bounds[static_cast<std::size_t>(f)], posed_bounds(asset, model));
   }
-  outputs.distance_m = glm::length(mixer.root_offset() - start);
+  outputs.distance_m = glm::length(position);
   const float aspect = static_cast<float>(settings.width) / static_cast<float>(settings.height);
   const std::vector<Camera> cameras = follow_cameras(bounds, aspect, settings.fps);
 

@@ -60,6 +60,7 @@
 #include "anima/core/math.h"
 #include "anima/core/result.h"
 #include "anima/mixer/pose_ops.h"
+#include "anima/runtime/runtime.h"
 #include "anima/skeleton/skeleton.h"
 
 namespace anima::mixer {
@@ -191,6 +192,7 @@ class Controller {
     TrackDesc d;
     double time = 0.0;
     std::vector<Transform> pose;
+    runtime::SamplingContext cursors;  // key cursors: forward playback finds keys in O(1)
   };
   struct Layer {
     LayerDesc d;
