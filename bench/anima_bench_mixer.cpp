@@ -1,14 +1,17 @@
 // mixer::Controller benchmark (issue 3): update + evaluate of 100 controllers per iteration, each
 // blending walk / jog / crossarms on the pab skeleton (or CesiumMan's clip three times) with
-// cross-fades running, so per-character cost can be read from the `characters` counter.
+// cross-fades running, so per-character cost can be read from the `characters` counter; from the
+// raw clips (cursor contexts) or their packed forms.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "anima/compress/packed.h"
 #include "anima/io/io.h"
 #include "anima/mixer/controller.h"
 #include "anima/runtime/runtime.h"
@@ -25,6 +28,17 @@ std::filesystem::path mixer_asset(const char* relative) {
 struct MixerRig {
   Skeleton skeleton;
   std::vector<Clip> clips;
+  std::vector<PackedClip> packed;  // the same clips packed at 0.01 cm
+  bool pack(float unit_m) {
+    compress::Options o;
+    o.unit_m = unit_m;
+    for (const Clip& c : clips) {
+      auto p = compress::pack_clip(c, skeleton, o);
+      if (!p) return false;
+      packed.push_back(std::move(p).value());
+    }
+    return true;
+  }
 };
 
 const MixerRig* mixer_rig(std::int64_t which) {
@@ -36,7 +50,7 @@ const MixerRig* mixer_rig(std::int64_t which) {
     if (w == 0) {
       auto sk = io::load(mixer_asset("fbx/pab/skeleton.fbx"));
       if (!sk) return nullptr;
-      MixerRig r{sk->skeleton, {}};
+      MixerRig r{sk->skeleton, {}, {}};
       for (const char* rel : {"fbx/pab/walk.fbx", "fbx/pab/jog.fbx", "fbx/pab/crossarms.fbx"}) {
         auto a = io::load(mixer_asset(rel));
         if (!a || a->clips.empty()) return nullptr;
@@ -44,11 +58,14 @@ const MixerRig* mixer_rig(std::int64_t which) {
         if (!bound) return nullptr;
         r.clips.push_back(std::move(bound).value());
       }
+      if (!r.pack(sk->unit_m)) return nullptr;
       rigs[0] = std::move(r);
     } else {
       auto a = io::load(mixer_asset("gltf/CesiumMan.gltf"));
       if (!a || a->clips.empty()) return nullptr;
-      rigs[1] = MixerRig{a->skeleton, {a->clips[0], a->clips[0], a->clips[0]}};
+      MixerRig r{a->skeleton, {a->clips[0], a->clips[0], a->clips[0]}, {}};
+      if (!r.pack(a->unit_m)) return nullptr;
+      rigs[1] = std::move(r);
     }
   }
   return rigs[w] ? &*rigs[w] : nullptr;
@@ -67,6 +84,7 @@ void BM_mixer_controller(benchmark::State& state) {
       mixer::TrackDesc d;
       d.weight = k == 0 ? 0.6f : 0.2f;
       d.position_s = 0.37 * double(i + 1) * double(k + 1);  // spread phases
+      if (state.range(1) != 0) d.packed = &r->packed[std::size_t(k)];
       if (!c->add_track(r->clips[std::size_t(k)], d)) return state.SkipWithError("add_track failed");
     }
     ctl.push_back(std::move(c).value());
@@ -88,9 +106,11 @@ void BM_mixer_controller(benchmark::State& state) {
   state.counters["characters_per_ms"] =
       benchmark::Counter(double(state.iterations()) * double(kN) / 1000.0, benchmark::Counter::kIsRate);
   state.counters["joints"] = double(r->skeleton.joint_count());
-  state.SetLabel(state.range(0) == 0 ? "pab (walk, jog, crossarms)" : "CesiumMan (clip_0 x3)");
+  state.SetLabel(std::string(state.range(0) == 0 ? "pab (walk, jog, crossarms)" : "CesiumMan (clip_0 x3)") +
+                 (state.range(1) != 0 ? " packed clips" : " raw clips"));
 }
 
-BENCHMARK(BM_mixer_controller)->ArgName("rig")->Arg(0)->Arg(1);
+// rig 0 = pab, 1 = CesiumMan; packed 1 = tracks sample the packed clips.
+BENCHMARK(BM_mixer_controller)->ArgNames({"rig", "packed"})->ArgsProduct({{0, 1}, {0, 1}});
 
 }  // namespace

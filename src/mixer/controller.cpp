@@ -125,13 +125,17 @@ Result<int> Controller::add_track(const Clip& clip, TrackDesc desc) {
     return make_error("weight, speed and position must be finite", where);
   if (desc.sync_group >= 0 && !(clip.duration_s > 0.0f))
     return make_error("a synchronized track needs a clip with a positive duration", where);
+  if (desc.packed != nullptr &&
+      (desc.packed->joint_count() != skeleton_->joint_count() || std::abs(desc.packed->duration_s() - clip.duration_s) > 1e-4f))
+    return make_error("the packed clip does not match the clip (joint count or duration differ)", where);
   Track t;
   t.clip = &clip;
   t.d = desc;
   t.time = desc.position_s;
   if (desc.mode == PlaybackMode::kClamp) t.time = std::clamp(t.time, 0.0, static_cast<double>(clip.duration_s));
   t.pose.resize(skeleton_->joint_count());
-  t.cursors.bind(clip);
+  if (desc.packed == nullptr) t.cursors.bind(clip);
+  soa_.resize(runtime::soa_size(skeleton_->joint_count()));
   if (desc.sync_group >= 0) {
     if (Group* g = group(desc.sync_group)) {
       t.time = g->phase * clip.duration_s;
@@ -573,6 +577,11 @@ Status Controller::evaluate(std::span<Transform> out) {
   for (Track& t : tracks_) {
     if (!t.d.enabled || !(t.d.weight > 0.0f)) continue;
     const float p = static_cast<float>(map_time(t.time, t.clip->duration_s, t.d.mode).position);
+    if (t.d.packed != nullptr) {
+      ANIMA_CHECK(compress::sample_packed(*t.d.packed, p, soa_));
+      ANIMA_CHECK(runtime::from_soa(soa_, t.pose));
+      continue;
+    }
     if (!t.cursors.bound_to(*t.clip)) t.cursors.bind(*t.clip);  // bound in add_track; clips must not change
     ANIMA_CHECK(runtime::sample(*t.clip, *skeleton_, p, t.cursors, t.pose));
   }

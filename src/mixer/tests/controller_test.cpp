@@ -500,6 +500,49 @@ TEST(Controller, SyncGroupKeepsWalkAndRunPhasesEqual) {
   EXPECT_GT(phase, 3.0);  // several cycles
 }
 
+TEST(Controller, PackedTracksMatchRawTracksWithinTheirBound) {
+  // Walk + run in a sync group with a cross-fade, once from the raw clips and once from their
+  // packed forms: same playback times and events, poses equal to the packing error.
+  Humanoid h;
+  const PackedClip pw = compress::pack_clip(h.walk.clip, h.skeleton).value();
+  const PackedClip pr = compress::pack_clip(h.run.clip, h.skeleton).value();
+  auto raw = Controller::create(h.skeleton).value();
+  auto packed = Controller::create(h.skeleton).value();
+  mixer::TrackDesc td;
+  td.sync_group = 0;
+  ASSERT_TRUE(raw.add_track(h.walk.clip, td).has_value());
+  ASSERT_TRUE(raw.add_track(h.run.clip, td).has_value());
+  td.packed = &pw;
+  ASSERT_TRUE(packed.add_track(h.walk.clip, td).has_value());
+  td.packed = &pr;
+  ASSERT_TRUE(packed.add_track(h.run.clip, td).has_value());
+  for (Controller* c : {&raw, &packed}) {
+    ASSERT_TRUE(c->set_weight(1, 0.0f).has_value());
+    ASSERT_TRUE(c->cross_fade(0, 1, 0.5, 1.0, false).has_value());
+  }
+  std::vector<Transform> a(h.skeleton.joint_count()), b(a.size());
+  std::vector<mat4> ma(a.size()), mb(a.size());
+  float worst = 0.0f;
+  for (int step = 0; step < 180; ++step) {
+    ASSERT_TRUE(raw.update(1.0f / 60.0f).has_value());
+    ASSERT_TRUE(packed.update(1.0f / 60.0f).has_value());
+    ASSERT_EQ(raw.track(0).time_s, packed.track(0).time_s);
+    ASSERT_EQ(raw.events().size(), packed.events().size());
+    ASSERT_TRUE(raw.evaluate(a).has_value());
+    ASSERT_TRUE(packed.evaluate(b).has_value());
+    ASSERT_TRUE(skeleton::local_to_model(h.skeleton, a, ma).has_value());
+    ASSERT_TRUE(skeleton::local_to_model(h.skeleton, b, mb).has_value());
+    for (std::size_t j = 0; j < a.size(); ++j) worst = std::max(worst, glm::length(vec3(ma[j][3]) - vec3(mb[j][3])));
+  }
+  // Packed at 0.01 cm on the grid; between grid frames nlerp vs the raw interpolation adds a
+  // little: every joint within 0.5 mm of the raw result, and not bit-equal (it really ran).
+  EXPECT_LT(worst, 5e-4f);
+  EXPECT_GT(worst, 0.0f);
+  // A packed clip of another clip is refused.
+  td.packed = &pr;
+  EXPECT_FALSE(packed.add_track(h.walk.clip, td).has_value());
+}
+
 TEST(Controller, SyncedTracksFireEventsOncePerCycleAndFadedTracksStayQuiet) {
   Humanoid h;
   Clip walk = h.walk.clip, run = h.run.clip;

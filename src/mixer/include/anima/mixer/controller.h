@@ -59,6 +59,7 @@
 #include "anima/clip/clip.h"
 #include "anima/core/math.h"
 #include "anima/core/result.h"
+#include "anima/compress/packed.h"
 #include "anima/mixer/pose_ops.h"
 #include "anima/runtime/runtime.h"
 #include "anima/skeleton/skeleton.h"
@@ -95,6 +96,11 @@ struct TrackDesc {
   int layer = 0;
   int sync_group = -1;  // >= 0: joins that group (the group's phase wins over position_s once
                         // the group exists)
+  // Optional packed form of the same clip (compress::pack_clip of it, borrowed like the clip):
+  // evaluate() samples it instead of the raw keys (stateless, several times faster on big
+  // rigs, within the bound it was packed with). Events, duration and root motion still come
+  // from the raw clip.
+  const PackedClip* packed = nullptr;
 };
 
 // State of a track, as seen by the caller.
@@ -242,6 +248,7 @@ class Controller {
   std::function<void(const FiredEvent&)> callback_;
   // Scratch, sized at setup.
   std::vector<Transform> accum_, layer_pose_, low_, high_, delta_;
+  std::vector<runtime::SoaTransform> soa_;  // packed tracks sample into it
   std::vector<RootMotion> track_deltas_;
   std::vector<double> old_times_;
   std::vector<BlendInput> inputs_;
