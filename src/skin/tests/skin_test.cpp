@@ -96,3 +96,105 @@ TEST(Mesh, NormalizeInfluencesKeepsStrongestAndRenormalizes) {
 
 }  // namespace
 }  // namespace anima
+
+namespace anima {
+namespace {
+
+// A cylinder of radius 0.1 along +y from 0 to 2 (rings every 0.05, 32 vertices per ring), bound
+// to joint 0 (origin) and joint 1 (at y = 1), weights blending smoothly from y = 0.6 to 1.4.
+struct TwistRig {
+  std::vector<vec3> positions, normals;
+  std::vector<std::uint16_t> joints;
+  std::vector<float> weights;
+  static constexpr int kRings = 41, kSides = 32;
+  static constexpr float kRadius = 0.1f;
+  TwistRig() {
+    for (int r = 0; r < kRings; ++r) {
+      const float y = 0.05f * float(r);
+      const float u = std::clamp((y - 0.6f) / 0.8f, 0.0f, 1.0f);
+      const float w1 = u * u * (3.0f - 2.0f * u);
+      for (int k = 0; k < kSides; ++k) {
+        const float a = 2.0f * glm::pi<float>() * float(k) / float(kSides);
+        positions.push_back({kRadius * std::cos(a), y, kRadius * std::sin(a)});
+        normals.push_back({std::cos(a), 0.0f, std::sin(a)});
+        joints.insert(joints.end(), {0, 1});
+        weights.insert(weights.end(), {1.0f - w1, w1});
+      }
+    }
+  }
+  // Area of ring r's polygon projected on the xz plane (shoelace).
+  static float ring_area(std::span<const vec3> p, int r) {
+    float a = 0.0f;
+    for (int k = 0; k < kSides; ++k) {
+      const vec3& p0 = p[std::size_t(r * kSides + k)];
+      const vec3& p1 = p[std::size_t(r * kSides + (k + 1) % kSides)];
+      a += p0.x * p1.z - p1.x * p0.z;
+    }
+    return 0.5f * std::abs(a);
+  }
+};
+
+TEST(DualQuatSkinning, KeepsTheCrossSectionUnderA180DegreeTwistWhereLinearCollapses) {
+  TwistRig rig;
+  // Joint 1 twisted 180 degrees about its own axis (y): palette = model * inverse bind.
+  const mat4 bind1 = glm::translate(mat4(1.0f), vec3(0, 1, 0));
+  const mat4 model1 = bind1 * glm::mat4_cast(glm::angleAxis(glm::pi<float>(), vec3(0, 1, 0)));
+  const mat4 palette[2] = {mat4(1.0f), model1 * glm::inverse(bind1)};
+  const std::size_t n = rig.positions.size();
+  std::vector<vec3> lbs(n), dqs(n), lbs_n(n), dqs_n(n);
+  skin::LinearSkinningJob lj{palette, 2, rig.joints, rig.weights, rig.positions, rig.normals, {}, lbs, lbs_n, {}};
+  ASSERT_TRUE(lj.run().has_value());
+  skin::DualQuatBone bones[2];
+  ASSERT_TRUE(skin::build_dual_quat_palette(palette, bones).has_value());
+  skin::DualQuatSkinningJob dj{bones, 2, rig.joints, rig.weights, rig.positions, rig.normals, {}, dqs, dqs_n, {}};
+  ASSERT_TRUE(dj.run().has_value());
+  const float rest = TwistRig::ring_area(rig.positions, 20);  // y = 1.0: weights 0.5 / 0.5
+  const float area_lbs = TwistRig::ring_area(lbs, 20), area_dqs = TwistRig::ring_area(dqs, 20);
+  std::printf("[ twist    ] ring at the joint: rest %.5f, LBS %.5f (%.1f%%), DQS %.5f (%.1f%%)\n", rest, area_lbs,
+              100.0 * area_lbs / rest, area_dqs, 100.0 * area_dqs / rest);
+  EXPECT_NEAR(area_dqs, rest, 0.10f * rest);  // DQS: within 10% of rest
+  EXPECT_LT(area_lbs, 0.10f * rest);          // LBS: the candy-wrapper collapse
+  // Every DQS ring keeps its radius (a rigid twist of each ring), normals stay unit and radial.
+  for (std::size_t v = 0; v < n; ++v) {
+    EXPECT_NEAR(glm::length(vec2(dqs[v].x, dqs[v].z)), TwistRig::kRadius, 1e-4f) << v;
+    EXPECT_NEAR(dqs[v].y, rig.positions[v].y, 1e-5f) << v;
+    EXPECT_NEAR(glm::length(dqs_n[v]), 1.0f, 1e-5f);
+    EXPECT_NEAR(glm::dot(dqs_n[v], glm::normalize(vec3(dqs[v].x, 0, dqs[v].z))), 1.0f, 1e-4f) << v;
+  }
+}
+
+TEST(DualQuatSkinning, EqualsLinearForOneInfluenceWithScaleAndTranslation) {
+  TwistRig rig;
+  // Every vertex fully on joint 1, whose palette rotates, translates and scales non-uniformly.
+  std::vector<float> w(rig.weights.size(), 0.0f);
+  for (std::size_t v = 0; v < rig.positions.size(); ++v) w[2 * v + 1] = 1.0f;
+  const mat4 p1 = glm::translate(mat4(1.0f), vec3(0.3f, -2.0f, 5.0f)) *
+                  glm::mat4_cast(glm::angleAxis(1.1f, glm::normalize(vec3(1, 2, -1)))) *
+                  glm::scale(mat4(1.0f), vec3(1.5f, 0.5f, 2.0f));
+  const mat4 palette[2] = {mat4(1.0f), p1};
+  const std::size_t n = rig.positions.size();
+  std::vector<vec3> lbs(n), dqs(n), lbs_n(n), dqs_n(n);
+  skin::LinearSkinningJob lj{palette, 2, rig.joints, w, rig.positions, rig.normals, {}, lbs, lbs_n, {}};
+  ASSERT_TRUE(lj.run().has_value());
+  skin::DualQuatBone bones[2];
+  ASSERT_TRUE(skin::build_dual_quat_palette(palette, bones).has_value());
+  skin::DualQuatSkinningJob dj{bones, 2, rig.joints, w, rig.positions, rig.normals, {}, dqs, dqs_n, {}};
+  ASSERT_TRUE(dj.run().has_value());
+  for (std::size_t v = 0; v < n; ++v) {
+    EXPECT_LT(glm::length(dqs[v] - lbs[v]), 1e-5f) << v;
+    EXPECT_LT(glm::length(dqs_n[v] - lbs_n[v]), 1e-5f) << v;
+  }
+  EXPECT_LT(glm::length(skin::translation_of(bones[1].dq) - vec3(0.3f, -2.0f, 5.0f)), 1e-5f);
+  // Wrong sizes are errors naming the job.
+  std::vector<vec3> short_out(3);
+  skin::DualQuatSkinningJob bad = dj;
+  bad.out_positions = short_out;
+  auto st = bad.run();
+  ASSERT_FALSE(st.has_value());
+  EXPECT_NE(st.error().what.find("DualQuatSkinningJob"), std::string::npos) << st.error().what;
+  skin::DualQuatBone one[1];
+  EXPECT_FALSE(skin::build_dual_quat_palette(palette, one).has_value());
+}
+
+}  // namespace
+}  // namespace anima

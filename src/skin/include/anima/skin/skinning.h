@@ -1,5 +1,6 @@
 #pragma once
-// Skinning jobs: the palette (model * inverse bind) and CPU linear-blend skinning.
+// Skinning jobs: the palette (model * inverse bind), CPU linear-blend skinning and CPU
+// dual-quaternion skinning (the reference the GPU path is checked against).
 // Stateless functions over caller-owned spans; nothing allocates.
 
 #include <cstdint>
@@ -31,6 +32,45 @@ struct LinearSkinningJob {
   std::span<vec4> out_tangents;
 
   // Checks sizes and joint indices before touching anything.
+  Status validate() const;
+  Status run() const;
+};
+
+// A rigid transform as a unit dual quaternion: real = rotation, dual = 0.5 * (0, t) * real.
+struct DualQuat {
+  quat real{1.0f, 0.0f, 0.0f, 0.0f};
+  quat dual{0.0f, 0.0f, 0.0f, 0.0f};
+};
+DualQuat to_dual_quat(const quat& rotation, const vec3& translation);
+vec3 translation_of(const DualQuat& dq);  // of a unit dual quaternion
+
+// One joint of a dual-quaternion palette: palette matrix = [R | t] * S, the rigid part as a dual
+// quaternion and the rest (scale and shear, identity on rigid rigs) as a 3x3 matrix applied
+// first. Skinning blends both (dual quaternions linearly with the shortest-arc sign, then
+// normalized; S linearly), which keeps volume under twist where linear blending collapses
+// (Kavan et al.'s dual-quaternion skinning with the scale handled in a separate first phase).
+struct DualQuatBone {
+  DualQuat dq;
+  glm::mat3 scale{1.0f};
+};
+// out[j] from palette[j] (model * inverse bind). Same size; Error otherwise.
+Status build_dual_quat_palette(std::span<const mat4> palette, std::span<DualQuatBone> out);
+
+// Dual-quaternion skinning: same streams and contract as LinearSkinningJob, palette from
+// build_dual_quat_palette. Normals go through the blended scale's cofactor, then the blended
+// rotation; tangents through the blended scale, then the rotation.
+struct DualQuatSkinningJob {
+  std::span<const DualQuatBone> palette;
+  std::uint32_t influences = 0;
+  std::span<const std::uint16_t> joints;
+  std::span<const float> weights;
+  std::span<const vec3> in_positions;
+  std::span<const vec3> in_normals;
+  std::span<const vec4> in_tangents;
+  std::span<vec3> out_positions;
+  std::span<vec3> out_normals;
+  std::span<vec4> out_tangents;
+
   Status validate() const;
   Status run() const;
 };
