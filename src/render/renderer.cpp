@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "anima/skin/skinning.h"
 #include "anima_render_shaders.h"
 
 namespace anima::render {
@@ -26,6 +27,13 @@ struct DynamicVertex {
   vec3 normal;
 };
 static_assert(sizeof(DynamicVertex) == 24);
+
+// One joint of the GPU dual-quaternion palette (std430 layout of mesh.vert's DqBone).
+struct GpuDqBone {
+  vec4 real, dual;  // quaternions as x, y, z, w
+  vec4 s0, s1, s2;  // scale/shear columns
+};
+static_assert(sizeof(GpuDqBone) == 80);
 
 // Six vertices and eight faces: 24 vertices (flat normals) per bone.
 constexpr int kBoneVertices = 24;
@@ -64,19 +72,29 @@ Result<GLuint> compile(GLenum type, const char* source, const char* name) {
   return shader;
 }
 
+// fs_source null: a vertex-only program whose v_position and v_normal are captured by transform
+// feedback (interleaved).
 Result<GLuint> link(const char* vs_source, const char* fs_source, const char* name) {
   ANIMA_TRY(GLuint vs, compile(GL_VERTEX_SHADER, vs_source, name));
-  auto fs = compile(GL_FRAGMENT_SHADER, fs_source, name);
-  if (!fs) {
-    glDeleteShader(vs);
-    return fs.error();
+  GLuint fs = 0;
+  if (fs_source != nullptr) {
+    auto compiled = compile(GL_FRAGMENT_SHADER, fs_source, name);
+    if (!compiled) {
+      glDeleteShader(vs);
+      return compiled.error();
+    }
+    fs = *compiled;
   }
   GLuint program = glCreateProgram();
   glAttachShader(program, vs);
-  glAttachShader(program, *fs);
+  if (fs != 0) glAttachShader(program, fs);
+  if (fs == 0) {
+    static const char* const kVaryings[] = {"v_position", "v_normal"};
+    glTransformFeedbackVaryings(program, 2, kVaryings, GL_INTERLEAVED_ATTRIBS);
+  }
   glLinkProgram(program);
   glDeleteShader(vs);
-  glDeleteShader(*fs);
+  if (fs != 0) glDeleteShader(fs);
   GLint okay = 0;
   glGetProgramiv(program, GL_LINK_STATUS, &okay);
   if (!okay) {
@@ -125,16 +143,22 @@ struct MeshGpu {
   int palette_offset = 0;
   std::vector<Draw> draws;
   std::vector<vec3> base_normals;
-  std::vector<DynamicVertex> dynamic;  // scratch for morphing
+  std::vector<vec3> morphed_positions, morphed_normals;  // bind space, after morph targets
+  std::vector<vec3> skinned_positions, skinned_normals;  // CPU skinning output
+  std::vector<DynamicVertex> dynamic;                    // what the vertex buffer holds
+  bool dirty = true;                                     // vertex buffer out of date
 };
 
 }  // namespace
 
 struct SceneRenderer::Gpu {
-  GLuint mesh_program = 0, grid_program = 0, bone_program = 0;
+  GLuint mesh_program = 0, grid_program = 0, bone_program = 0, capture_program = 0;
   struct {
-    GLint view_projection, palette_offset, joint_count, base_color, has_texture, base_texture, roughness, eye;
+    GLint view_projection, palette_offset, joint_count, skinning, base_color, has_texture, base_texture, roughness, eye;
   } mesh_u{};
+  struct {
+    GLint palette_offset, joint_count, skinning;
+  } capture_u{};
   struct {
     GLint view_projection, center, half_size, cell, fade_radius, shadow_center, shadow_radius;
   } grid_u{};
@@ -144,8 +168,10 @@ struct SceneRenderer::Gpu {
 
   std::vector<MeshGpu> meshes;
   std::vector<GLuint> textures;  // per asset image, 0 when unused
-  GLuint palette_ssbo = 0;
-  std::vector<mat4> palette;  // all meshes' palettes, back to back
+  GLuint palette_ssbo = 0, dq_ssbo = 0;
+  std::vector<mat4> palette;              // all meshes' palettes, back to back
+  std::vector<skin::DualQuatBone> dq;     // the same as dual quaternions (CPU skinning)
+  std::vector<GpuDqBone> dq_gpu;          // and in the shader's layout
   GLuint bone_vao = 0, bone_vbo = 0;
   std::vector<DynamicVertex> bones;
   GLsizei bone_vertex_count = 0;
@@ -171,6 +197,8 @@ struct SceneRenderer::Gpu {
     for (GLuint t : textures)
       if (t != 0) glDeleteTextures(1, &t);
     glDeleteBuffers(1, &palette_ssbo);
+    glDeleteBuffers(1, &dq_ssbo);
+    glDeleteProgram(capture_program);
     glDeleteVertexArrays(1, &bone_vao);
     glDeleteBuffers(1, &bone_vbo);
     glDeleteVertexArrays(1, &empty_vao);
@@ -213,9 +241,13 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
   ANIMA_TRY(g.mesh_program, link(shaders::kmesh_vert, shaders::kmesh_frag, "mesh"));
   ANIMA_TRY(g.grid_program, link(shaders::kgrid_vert, shaders::kgrid_frag, "grid"));
   ANIMA_TRY(g.bone_program, link(shaders::kbone_vert, shaders::kbone_frag, "bone"));
+  ANIMA_TRY(g.capture_program, link(shaders::kmesh_vert, nullptr, "mesh capture"));
   auto loc = [](GLuint p, const char* n) { return glGetUniformLocation(p, n); };
+  g.capture_u = {loc(g.capture_program, "u_palette_offset"), loc(g.capture_program, "u_joint_count"),
+                 loc(g.capture_program, "u_skinning")};
   g.mesh_u = {loc(g.mesh_program, "u_view_projection"), loc(g.mesh_program, "u_palette_offset"),
-              loc(g.mesh_program, "u_joint_count"),     loc(g.mesh_program, "u_base_color"),
+              loc(g.mesh_program, "u_joint_count"),     loc(g.mesh_program, "u_skinning"),
+              loc(g.mesh_program, "u_base_color"),
               loc(g.mesh_program, "u_has_texture"),     loc(g.mesh_program, "u_base_texture"),
               loc(g.mesh_program, "u_roughness"),       loc(g.mesh_program, "u_eye")};
   g.grid_u = {loc(g.grid_program, "u_view_projection"), loc(g.grid_program, "u_center"),
@@ -249,6 +281,12 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
       }
     }
     m.base_normals = mesh.normals.empty() ? smooth_normals(mesh) : mesh.normals;
+    m.morphed_positions = mesh.positions;
+    m.morphed_normals = m.base_normals;
+    if (influences > 0) {
+      m.skinned_positions.resize(n);
+      m.skinned_normals.resize(n);
+    }
     m.dynamic.resize(n);
     for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {mesh.positions[v], m.base_normals[v]};
 
@@ -295,6 +333,11 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
   g.palette.assign(static_cast<std::size_t>(std::max(palette_size, 1)), mat4(1.0f));
   glCreateBuffers(1, &g.palette_ssbo);
   glNamedBufferStorage(g.palette_ssbo, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data(),
+                       GL_DYNAMIC_STORAGE_BIT);
+  g.dq.assign(g.palette.size(), skin::DualQuatBone{});
+  g.dq_gpu.assign(g.palette.size(), GpuDqBone{vec4(0, 0, 0, 1), vec4(0.0f), vec4(1, 0, 0, 0), vec4(0, 1, 0, 0), vec4(0, 0, 1, 0)});
+  glCreateBuffers(1, &g.dq_ssbo);
+  glNamedBufferStorage(g.dq_ssbo, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data(),
                        GL_DYNAMIC_STORAGE_BIT);
 
   // Base colour textures (sRGB: the sampler returns linear values), only for images a material uses.
@@ -380,18 +423,113 @@ Status SceneRenderer::set_morph_weights(std::size_t mesh_index, std::span<const 
   if (mesh.morph_targets.empty()) return ok();
   MeshGpu& m = gpu_->meshes[mesh_index];
   const std::size_t n = mesh.vertex_count();
-  for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {mesh.positions[v], m.base_normals[v]};
+  std::copy(mesh.positions.begin(), mesh.positions.end(), m.morphed_positions.begin());
+  std::copy(m.base_normals.begin(), m.base_normals.end(), m.morphed_normals.begin());
   for (std::size_t t = 0; t < weights.size(); ++t) {
     const float w = weights[t];
     if (w == 0.0f || !std::isfinite(w)) continue;
     const MorphTarget& target = mesh.morph_targets[t];
     if (!target.position_deltas.empty())
-      for (std::size_t v = 0; v < n; ++v) m.dynamic[v].position += w * target.position_deltas[v];
+      for (std::size_t v = 0; v < n; ++v) m.morphed_positions[v] += w * target.position_deltas[v];
     if (!target.normal_deltas.empty())
-      for (std::size_t v = 0; v < n; ++v) m.dynamic[v].normal += w * target.normal_deltas[v];
+      for (std::size_t v = 0; v < n; ++v) m.morphed_normals[v] += w * target.normal_deltas[v];
   }
-  glNamedBufferSubData(m.dynamic_vbo, 0, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data());
+  m.dirty = true;
   return ok();
+}
+
+void SceneRenderer::set_skinning(Skinning skinning) {
+  if (skinning == options_.skinning) return;
+  options_.skinning = skinning;
+  for (MeshGpu& m : gpu_->meshes) m.dirty = true;
+}
+
+namespace {
+bool on_cpu(Skinning s) { return s == Skinning::kCpuLinear || s == Skinning::kCpuDualQuat; }
+bool dual_quat(Skinning s) { return s == Skinning::kGpuDualQuat || s == Skinning::kCpuDualQuat; }
+}  // namespace
+
+const char* to_string(Skinning s) {
+  switch (s) {
+    case Skinning::kGpuLinear: return "gpu linear";
+    case Skinning::kGpuDualQuat: return "gpu dual quaternion";
+    case Skinning::kCpuLinear: return "cpu linear";
+    case Skinning::kCpuDualQuat: return "cpu dual quaternion";
+  }
+  return "?";
+}
+
+// Brings every dirty vertex buffer up to date: the morphed bind-space vertices for GPU skinning
+// (and unskinned meshes), or the CPU-skinned ones.
+Status SceneRenderer::prepare_vertices() {
+  Gpu& g = *gpu_;
+  const bool cpu = on_cpu(options_.skinning);
+  for (std::size_t i = 0; i < g.meshes.size(); ++i) {
+    MeshGpu& m = g.meshes[i];
+    if (!m.dirty) continue;
+    const SkinnedMesh& mesh = asset_.meshes[i];
+    const std::size_t n = mesh.vertex_count();
+    const bool skin_here = cpu && m.joint_count > 0;
+    if (skin_here) {
+      const std::size_t off = static_cast<std::size_t>(m.palette_offset), joints = static_cast<std::size_t>(m.joint_count);
+      if (dual_quat(options_.skinning)) {
+        const skin::DualQuatSkinningJob job{std::span<const skin::DualQuatBone>(g.dq.data() + off, joints),
+                                            mesh.influences_per_vertex, mesh.joints, mesh.weights, m.morphed_positions,
+                                            m.morphed_normals, {}, m.skinned_positions, m.skinned_normals, {}};
+        ANIMA_CHECK(job.run());
+      } else {
+        const skin::LinearSkinningJob job{std::span<const mat4>(g.palette.data() + off, joints), mesh.influences_per_vertex,
+                                          mesh.joints, mesh.weights, m.morphed_positions, m.morphed_normals, {},
+                                          m.skinned_positions, m.skinned_normals, {}};
+        ANIMA_CHECK(job.run());
+      }
+    }
+    const std::vector<vec3>& pos = skin_here ? m.skinned_positions : m.morphed_positions;
+    const std::vector<vec3>& nrm = skin_here ? m.skinned_normals : m.morphed_normals;
+    for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {pos[v], nrm[v]};
+    glNamedBufferSubData(m.dynamic_vbo, 0, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data());
+    m.dirty = false;
+  }
+  return ok();
+}
+
+Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> positions, std::span<vec3> normals) {
+  Gpu& g = *gpu_;
+  if (mesh_index >= g.meshes.size()) return make_error("capture_vertices: mesh " + std::to_string(mesh_index) + " does not exist");
+  const MeshGpu& m = g.meshes[mesh_index];
+  const std::size_t n = asset_.meshes[mesh_index].vertex_count();
+  if (positions.size() != n || normals.size() != n)
+    return make_error("capture_vertices: spans need " + std::to_string(n) + " vertices");
+  ANIMA_CHECK(prepare_vertices());
+  GLuint tfb = 0;
+  glCreateBuffers(1, &tfb);
+  glNamedBufferStorage(tfb, static_cast<GLsizeiptr>(std::max<std::size_t>(n, 1) * sizeof(DynamicVertex)), nullptr, 0);
+  glUseProgram(g.capture_program);
+  glUniform1i(g.capture_u.palette_offset, m.palette_offset);
+  glUniform1i(g.capture_u.joint_count, on_cpu(options_.skinning) ? 0 : m.joint_count);
+  glUniform1i(g.capture_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, g.palette_ssbo);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, g.dq_ssbo);
+  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tfb);
+  glEnable(GL_RASTERIZER_DISCARD);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);  // surfaceless contexts have no default one
+  glBindVertexArray(m.vao);
+  glBeginTransformFeedback(GL_POINTS);
+  glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(n));
+  glEndTransformFeedback();
+  glBindVertexArray(0);
+  glDisable(GL_RASTERIZER_DISCARD);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
+  std::vector<DynamicVertex> out(n);
+  glGetNamedBufferSubData(tfb, 0, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), out.data());
+  glDeleteBuffers(1, &tfb);
+  for (std::size_t v = 0; v < n; ++v) {
+    positions[v] = out[v].position;
+    const float len = glm::length(out[v].normal);
+    normals[v] = len > 0.0f ? out[v].normal / len : out[v].normal;
+  }
+  return check_gl("capturing skinned vertices");
 }
 
 Status SceneRenderer::set_pose(std::span<const mat4> model) {
@@ -405,9 +543,20 @@ Status SceneRenderer::set_pose(std::span<const mat4> model) {
     const MeshGpu& m = g.meshes[i];
     if (m.joint_count == 0) continue;
     const std::vector<mat4>& inverse_bind = asset_.meshes[i].inverse_bind;
-    for (std::size_t j = 0; j < joints; ++j) g.palette[static_cast<std::size_t>(m.palette_offset) + j] = model[j] * inverse_bind[j];
+    const std::size_t off = static_cast<std::size_t>(m.palette_offset);
+    for (std::size_t j = 0; j < joints; ++j) g.palette[off + j] = model[j] * inverse_bind[j];
+    ANIMA_CHECK(skin::build_dual_quat_palette(std::span<const mat4>(g.palette.data() + off, joints),
+                                              std::span<skin::DualQuatBone>(g.dq.data() + off, joints)));
+    for (std::size_t j = 0; j < joints; ++j) {
+      const skin::DualQuatBone& b = g.dq[off + j];
+      g.dq_gpu[off + j] = {vec4(b.dq.real.x, b.dq.real.y, b.dq.real.z, b.dq.real.w),
+                           vec4(b.dq.dual.x, b.dq.dual.y, b.dq.dual.z, b.dq.dual.w), vec4(b.scale[0], 0.0f),
+                           vec4(b.scale[1], 0.0f), vec4(b.scale[2], 0.0f)};
+    }
+    if (on_cpu(options_.skinning)) g.meshes[i].dirty = true;
   }
   glNamedBufferSubData(g.palette_ssbo, 0, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data());
+  glNamedBufferSubData(g.dq_ssbo, 0, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data());
 
   // Blob shadow under the joints' horizontal centroid.
   vec2 centroid(0.0f);
@@ -475,7 +624,11 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
   glDisable(GL_BLEND);
 
   // Meshes.
+  ANIMA_CHECK(prepare_vertices());
+  const bool cpu = on_cpu(options_.skinning);
   glUseProgram(g.mesh_program);
+  glUniform1i(g.mesh_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, g.dq_ssbo);
   glUniformMatrix4fv(g.mesh_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
   glUniform3fv(g.mesh_u.eye, 1, glm::value_ptr(camera.eye));
   glUniform1i(g.mesh_u.base_texture, 0);
@@ -485,7 +638,7 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
     const MeshGpu& m = g.meshes[i];
     glBindVertexArray(m.vao);
     glUniform1i(g.mesh_u.palette_offset, m.palette_offset);
-    glUniform1i(g.mesh_u.joint_count, m.joint_count);
+    glUniform1i(g.mesh_u.joint_count, cpu ? 0 : m.joint_count);
     for (const Draw& d : m.draws) {
       const Material& material = d.material >= 0 && static_cast<std::size_t>(d.material) < asset_.materials.size()
                                      ? asset_.materials[static_cast<std::size_t>(d.material)]

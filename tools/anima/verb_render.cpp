@@ -1,4 +1,5 @@
-// anima render FILE [--clip C] [--time T | --frames A:B] [--fps N] [--size WxH] [--skeleton] --out F
+// anima render FILE [--clip C] [--time T | --frames A:B] [--fps N] [--size WxH] [--skeleton]
+//              [--skinning gpu|cpu] [--dq] --out F
 // Renders an asset headlessly to a PNG (one frame, or a contact sheet of a range), MP4 or GIF.
 #include <cmath>
 #include <filesystem>
@@ -49,10 +50,10 @@ Result<std::pair<int, int>> parse_frames(const std::string& text) {
 
 void add_render_verb(CLI::App& app) {
   struct Options {
-    std::string file, clip, frames, size = "960x540", out;
+    std::string file, clip, frames, size = "960x540", out, skinning = "gpu";
     float time_s = 0.0f;
     int fps = 30;
-    bool skeleton = false, no_grid = false;
+    bool skeleton = false, no_grid = false, dual_quat = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* verb = app.add_subcommand("render", "Render an asset offscreen to PNG, MP4 or GIF (no display needed)");
@@ -65,7 +66,8 @@ void add_render_verb(CLI::App& app) {
       "  anima render CesiumMan.gltf --time 0.5 --out man.png\n"
       "  anima render CesiumMan.gltf --frames 0:60 --out walk.mp4\n"
       "  anima render CesiumMan.gltf --frames 0:30 --fps 15 --size 480x270 --out walk.gif\n"
-      "  anima render 01_01.bvh --frames 0:24 --fps 2 --skeleton --out sheet.png");
+      "  anima render 01_01.bvh --frames 0:24 --fps 2 --skeleton --out sheet.png\n"
+      "  anima render CesiumMan.gltf --time 0.5 --skinning cpu --dq --out man-dq.png");
   verb->add_option("file", opt->file, "Asset file")->required();
   verb->add_option("--clip", opt->clip, "Clip name or index (default: the first clip)");
   auto* time = verb->add_option("--time", opt->time_s, "Time in seconds (default 0)");
@@ -75,6 +77,9 @@ void add_render_verb(CLI::App& app) {
   verb->add_option("--size", opt->size, "Image size WxH (default 960x540)");
   verb->add_flag("--skeleton", opt->skeleton, "Draw the skeleton on top of the meshes");
   verb->add_flag("--no-grid", opt->no_grid, "Leave out the ground grid");
+  verb->add_option("--skinning", opt->skinning, "Where meshes are skinned: gpu (default, vertex shader) or cpu")
+      ->check(CLI::IsMember({"gpu", "cpu"}));
+  verb->add_flag("--dq", opt->dual_quat, "Dual-quaternion skinning instead of linear blend (keeps volume under twist)");
   verb->add_option("--out", opt->out, "Output file: .png, .mp4 or .gif")->required();
 
   add_verb(app, verb, [opt, frames]() -> int {
@@ -157,6 +162,9 @@ void add_render_verb(CLI::App& app) {
     options.height = height;
     options.grid = !opt->no_grid;
     options.skeleton = opt->skeleton;
+    const bool cpu = opt->skinning == "cpu";
+    options.skinning = opt->dual_quat ? (cpu ? render::Skinning::kCpuDualQuat : render::Skinning::kGpuDualQuat)
+                                      : (cpu ? render::Skinning::kCpuLinear : render::Skinning::kGpuLinear);
     if (asset->meshes.empty()) {
       std::fprintf(stderr, "anima: %s: no meshes, drawing the skeleton\n", opt->file.c_str());
       options.skeleton = true;

@@ -1,6 +1,8 @@
 #version 450 core
-// Linear-blend skinning with up to 8 influences; the palettes of all meshes share one storage
-// buffer and each draw names where its mesh's palette starts.
+// Skinning with up to 8 influences, linear blend (u_skinning 0) or dual quaternion (1). The
+// palettes of all meshes share one storage buffer per kind and each draw names where its mesh's
+// palette starts. The same shader feeds the transform-feedback capture that the tests compare
+// with the CPU skinning jobs.
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
@@ -11,38 +13,95 @@ layout(location = 6) in vec4 a_weights0;
 layout(location = 7) in vec4 a_weights1;
 
 layout(std430, binding = 0) readonly buffer Palette { mat4 u_palette[]; };
+// Dual-quaternion palette: rigid part as (real, dual) quaternions (x, y, z, w), the scale/shear
+// rest as a 3x3 applied first (columns s0..s2), as skin::DualQuatBone.
+struct DqBone {
+  vec4 real;
+  vec4 dual;
+  vec4 s0, s1, s2;
+};
+layout(std430, binding = 1) readonly buffer DqPalette { DqBone u_dq[]; };
 
 uniform mat4 u_view_projection;
 uniform int u_palette_offset;
 uniform int u_joint_count;  // 0: not skinned, vertices are in model space
+uniform int u_skinning;     // 0 linear blend, 1 dual quaternion
 
 out vec3 v_position;
 out vec3 v_normal;
 out vec2 v_uv;
 out vec4 v_color;
 
-mat4 joint_matrix(uint j) {
-  return u_palette[u_palette_offset + int(min(j, uint(u_joint_count - 1)))];
+int joint_index(uint j) { return u_palette_offset + int(min(j, uint(u_joint_count - 1))); }
+
+mat4 joint_matrix(uint j) { return u_palette[joint_index(j)]; }
+
+// Dual-quaternion blend state: sums of (real, dual) with the sign of the first influence's
+// hemisphere, and the weighted scale matrix.
+struct DqSum {
+  vec4 real;
+  vec4 dual;
+  mat3 s;
+  vec4 pivot;
+  bool started;
+};
+
+void dq_add(inout DqSum acc, uint j, float w) {
+  if (w == 0.0) return;
+  DqBone b = u_dq[joint_index(j)];
+  if (!acc.started) {
+    acc.pivot = b.real;
+    acc.started = true;
+  }
+  float sw = dot(acc.pivot, b.real) < 0.0 ? -w : w;
+  acc.real += sw * b.real;
+  acc.dual += sw * b.dual;
+  acc.s += w * mat3(b.s0.xyz, b.s1.xyz, b.s2.xyz);
 }
 
+vec3 rotate(vec4 q, vec3 v) { return v + 2.0 * cross(q.xyz, cross(q.xyz, v) + q.w * v); }
+
 void main() {
-  mat4 skin = mat4(1.0);
-  if (u_joint_count > 0) {
-    skin = a_weights0.x * joint_matrix(a_joints0.x) + a_weights0.y * joint_matrix(a_joints0.y) +
-           a_weights0.z * joint_matrix(a_joints0.z) + a_weights0.w * joint_matrix(a_joints0.w);
+  vec3 position = a_position;
+  vec3 normal = a_normal;
+  if (u_joint_count > 0 && u_skinning == 0) {
+    mat4 skin = a_weights0.x * joint_matrix(a_joints0.x) + a_weights0.y * joint_matrix(a_joints0.y) +
+                a_weights0.z * joint_matrix(a_joints0.z) + a_weights0.w * joint_matrix(a_joints0.w);
     if (a_weights1 != vec4(0.0)) {
       skin += a_weights1.x * joint_matrix(a_joints1.x) + a_weights1.y * joint_matrix(a_joints1.y) +
               a_weights1.z * joint_matrix(a_joints1.z) + a_weights1.w * joint_matrix(a_joints1.w);
     }
+    position = (skin * vec4(a_position, 1.0)).xyz;
+    // The cofactor matrix transforms normals correctly under non-uniform scale and is defined
+    // even where the blended matrix is singular.
+    mat3 m = mat3(skin);
+    normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * a_normal;
+  } else if (u_joint_count > 0) {
+    DqSum acc = DqSum(vec4(0.0), vec4(0.0), mat3(0.0), vec4(0.0), false);
+    dq_add(acc, a_joints0.x, a_weights0.x);
+    dq_add(acc, a_joints0.y, a_weights0.y);
+    dq_add(acc, a_joints0.z, a_weights0.z);
+    dq_add(acc, a_joints0.w, a_weights0.w);
+    if (a_weights1 != vec4(0.0)) {
+      dq_add(acc, a_joints1.x, a_weights1.x);
+      dq_add(acc, a_joints1.y, a_weights1.y);
+      dq_add(acc, a_joints1.z, a_weights1.z);
+      dq_add(acc, a_joints1.w, a_weights1.w);
+    }
+    float len = length(acc.real);
+    if (len > 0.0) {
+      vec4 r = acc.real / len, d = acc.dual / len;
+      float total = dot(a_weights0, vec4(1.0)) + dot(a_weights1, vec4(1.0));
+      mat3 s = total > 0.0 ? acc.s / total : mat3(1.0);
+      // translation = 2 * dual * conj(real)
+      vec3 t = 2.0 * (r.w * d.xyz - d.w * r.xyz + cross(r.xyz, d.xyz));
+      position = rotate(r, s * a_position) + t;
+      normal = rotate(r, mat3(cross(s[1], s[2]), cross(s[2], s[0]), cross(s[0], s[1])) * a_normal);
+    }
   }
-  vec4 position = skin * vec4(a_position, 1.0);
-  // The cofactor matrix transforms normals correctly under non-uniform scale and is defined
-  // even where the blended matrix is singular.
-  mat3 m = mat3(skin);
-  mat3 cofactor = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1]));
-  v_position = position.xyz;
-  v_normal = cofactor * a_normal;
+  v_position = position;
+  v_normal = normal;
   v_uv = a_uv;
   v_color = a_color;
-  gl_Position = u_view_projection * position;
+  gl_Position = u_view_projection * vec4(position, 1.0);
 }

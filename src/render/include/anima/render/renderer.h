@@ -1,7 +1,9 @@
 #pragma once
 // SceneRenderer: draws one Asset (all its meshes, skinned to its skeleton) offscreen.
-//  - GPU linear-blend skinning: the palette of each mesh (model * inverse bind, up to 8
-//    influences a vertex) lives in a shader storage buffer; morph targets are applied on the CPU.
+//  - Skinning on the GPU (palette of each mesh in a shader storage buffer, up to 8 influences a
+//    vertex), linear blend or dual quaternion, or on the CPU with the skin module's jobs (the
+//    vertices are uploaded skinned); switchable between draws. Morph targets are applied on the
+//    CPU before skinning.
 //  - Lighting in linear space with sRGB output: a warm key light, a cool fill light and a
 //    sky/ground hemispheric ambient; base colour factor x base colour texture x vertex colour.
 //  - 4x MSAA, a fading ground grid on the y = 0 plane, and an optional skeleton overlay (a thin
@@ -10,6 +12,7 @@
 // allocate. The renderer keeps a reference to the asset: the asset must outlive it, and it must
 // be used on the thread of its HeadlessContext and destroyed before that context.
 
+#include <cstdint>
 #include <memory>
 #include <span>
 
@@ -21,6 +24,11 @@
 
 namespace anima::render {
 
+// Where and how meshes are skinned. GPU and CPU give the same vertices (within 1e-4; the tests
+// compare them by transform feedback).
+enum class Skinning : std::uint8_t { kGpuLinear = 0, kGpuDualQuat, kCpuLinear, kCpuDualQuat };
+const char* to_string(Skinning s);
+
 struct RenderOptions {
   int width = 960;
   int height = 540;
@@ -29,6 +37,7 @@ struct RenderOptions {
   vec3 clear_color{0.62f, 0.68f, 0.75f};
   bool grid = true;
   bool skeleton = false;
+  Skinning skinning = Skinning::kGpuLinear;
 };
 
 class SceneRenderer {
@@ -48,6 +57,7 @@ class SceneRenderer {
   // Morph weights of mesh `mesh` (one per morph target); applied on the CPU and uploaded.
   Status set_morph_weights(std::size_t mesh, std::span<const float> weights);
 
+  void set_skinning(Skinning skinning);
   void set_skeleton_visible(bool visible) { options_.skeleton = visible; }
   void set_grid_visible(bool visible) { options_.grid = visible; }
   const RenderOptions& options() const { return options_; }
@@ -56,9 +66,15 @@ class SceneRenderer {
   // it already has that size).
   Status render(const Camera& camera, Image& out);
 
+  // The model-space vertices the mesh shader produces for mesh `mesh` with the current pose,
+  // morph weights and skinning (captured by transform feedback; normals unit length). For tests
+  // and tools: allocates a capture buffer. Spans have the mesh's vertex count.
+  Status capture_vertices(std::size_t mesh, std::span<vec3> positions, std::span<vec3> normals);
+
  private:
   struct Gpu;
   SceneRenderer(const Asset& asset, const RenderOptions& options);
+  Status prepare_vertices();
   const Asset& asset_;
   RenderOptions options_;
   std::unique_ptr<Gpu> gpu_;
