@@ -35,6 +35,12 @@ struct GpuDqBone {
 };
 static_assert(sizeof(GpuDqBone) == 80);
 
+// One sparse morph delta (std430 layout of mesh.vert's MorphDelta): position.w = target index.
+struct GpuMorphDelta {
+  vec4 position, normal, tangent;
+};
+static_assert(sizeof(GpuMorphDelta) == 48);
+
 // Six vertices and eight faces: 24 vertices (flat normals) per bone.
 constexpr int kBoneVertices = 24;
 
@@ -147,6 +153,10 @@ struct MeshGpu {
   std::vector<vec3> skinned_positions, skinned_normals;  // CPU skinning output
   std::vector<DynamicVertex> dynamic;                    // what the vertex buffer holds
   bool dirty = true;                                     // vertex buffer out of date
+  bool morph_dirty = false;                              // morphed_* out of date
+  int morph_offset = -1;                                 // into the morph offsets buffer; -1: none
+  int weight_offset = 0;                                 // into the morph weights buffer
+  std::vector<float> weights;                            // current morph weights
 };
 
 }  // namespace
@@ -154,11 +164,14 @@ struct MeshGpu {
 struct SceneRenderer::Gpu {
   GLuint mesh_program = 0, grid_program = 0, bone_program = 0, capture_program = 0;
   struct {
-    GLint view_projection, palette_offset, joint_count, skinning, base_color, has_texture, base_texture, roughness, eye;
+    GLint view_projection, palette_offset, joint_count, skinning, morph_offset, weight_offset, base_color, has_texture,
+        base_texture, roughness, eye;
   } mesh_u{};
   struct {
-    GLint palette_offset, joint_count, skinning;
+    GLint palette_offset, joint_count, skinning, morph_offset, weight_offset;
   } capture_u{};
+  GLuint morph_offsets_ssbo = 0, morph_deltas_ssbo = 0, morph_weights_ssbo = 0;
+  std::vector<float> morph_weights;  // all meshes' weights, back to back
   struct {
     GLint view_projection, center, half_size, cell, fade_radius, shadow_center, shadow_radius;
   } grid_u{};
@@ -198,6 +211,9 @@ struct SceneRenderer::Gpu {
       if (t != 0) glDeleteTextures(1, &t);
     glDeleteBuffers(1, &palette_ssbo);
     glDeleteBuffers(1, &dq_ssbo);
+    glDeleteBuffers(1, &morph_offsets_ssbo);
+    glDeleteBuffers(1, &morph_deltas_ssbo);
+    glDeleteBuffers(1, &morph_weights_ssbo);
     glDeleteProgram(capture_program);
     glDeleteVertexArrays(1, &bone_vao);
     glDeleteBuffers(1, &bone_vbo);
@@ -244,9 +260,11 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
   ANIMA_TRY(g.capture_program, link(shaders::kmesh_vert, nullptr, "mesh capture"));
   auto loc = [](GLuint p, const char* n) { return glGetUniformLocation(p, n); };
   g.capture_u = {loc(g.capture_program, "u_palette_offset"), loc(g.capture_program, "u_joint_count"),
-                 loc(g.capture_program, "u_skinning")};
+                 loc(g.capture_program, "u_skinning"), loc(g.capture_program, "u_morph_offset"),
+                 loc(g.capture_program, "u_weight_offset")};
   g.mesh_u = {loc(g.mesh_program, "u_view_projection"), loc(g.mesh_program, "u_palette_offset"),
               loc(g.mesh_program, "u_joint_count"),     loc(g.mesh_program, "u_skinning"),
+              loc(g.mesh_program, "u_morph_offset"),    loc(g.mesh_program, "u_weight_offset"),
               loc(g.mesh_program, "u_base_color"),
               loc(g.mesh_program, "u_has_texture"),     loc(g.mesh_program, "u_base_texture"),
               loc(g.mesh_program, "u_roughness"),       loc(g.mesh_program, "u_eye")};
@@ -259,6 +277,8 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
   // Meshes.
   const std::size_t joints = asset.skeleton.joint_count();
   int palette_size = 0;
+  std::vector<std::uint32_t> morph_offsets;
+  std::vector<GpuMorphDelta> morph_deltas;
   g.meshes.resize(asset.meshes.size());
   for (std::size_t i = 0; i < asset.meshes.size(); ++i) {
     const SkinnedMesh& mesh = asset.meshes[i];
@@ -289,6 +309,26 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
     }
     m.dynamic.resize(n);
     for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {mesh.positions[v], m.base_normals[v]};
+
+    // Sparse morph deltas, grouped by vertex: only (vertex, target) pairs that move something.
+    if (!mesh.morph_targets.empty()) {
+      m.morph_offset = static_cast<int>(morph_offsets.size());
+      m.weight_offset = static_cast<int>(g.morph_weights.size());
+      m.weights.assign(mesh.morph_targets.size(), 0.0f);
+      g.morph_weights.resize(g.morph_weights.size() + mesh.morph_targets.size(), 0.0f);
+      for (std::size_t v = 0; v < n; ++v) {
+        morph_offsets.push_back(static_cast<std::uint32_t>(morph_deltas.size()));
+        for (std::size_t t = 0; t < mesh.morph_targets.size(); ++t) {
+          const MorphTarget& mt = mesh.morph_targets[t];
+          const vec3 dp = mt.position_deltas.empty() ? vec3(0.0f) : mt.position_deltas[v];
+          const vec3 dn = mt.normal_deltas.empty() ? vec3(0.0f) : mt.normal_deltas[v];
+          const vec3 dt = mt.tangent_deltas.empty() ? vec3(0.0f) : mt.tangent_deltas[v];
+          if (dp == vec3(0.0f) && dn == vec3(0.0f) && dt == vec3(0.0f)) continue;
+          morph_deltas.push_back({vec4(dp, static_cast<float>(t)), vec4(dn, 0.0f), vec4(dt, 0.0f)});
+        }
+      }
+      morph_offsets.push_back(static_cast<std::uint32_t>(morph_deltas.size()));
+    }
 
     glCreateBuffers(1, &m.static_vbo);
     glNamedBufferStorage(m.static_vbo, static_cast<GLsizeiptr>(n * sizeof(StaticVertex)), stat.data(), 0);
@@ -328,12 +368,24 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
           m.draws.push_back({static_cast<GLsizei>(s.first_index), static_cast<GLsizei>(s.index_count / 3 * 3),
                              s.material});
     }
-    if (!mesh.default_morph_weights.empty()) ANIMA_CHECK(r->set_morph_weights(i, mesh.default_morph_weights));
   }
   g.palette.assign(static_cast<std::size_t>(std::max(palette_size, 1)), mat4(1.0f));
   glCreateBuffers(1, &g.palette_ssbo);
   glNamedBufferStorage(g.palette_ssbo, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data(),
                        GL_DYNAMIC_STORAGE_BIT);
+  // Morph buffers (at least one element each: empty storage buffers cannot be bound).
+  if (morph_offsets.empty()) morph_offsets.push_back(0);
+  if (morph_deltas.empty()) morph_deltas.push_back({});
+  if (g.morph_weights.empty()) g.morph_weights.push_back(0.0f);
+  auto make_ssbo = [](GLuint& buffer, const void* data, std::size_t bytes, GLbitfield flags) {
+    glCreateBuffers(1, &buffer);
+    glNamedBufferStorage(buffer, static_cast<GLsizeiptr>(bytes), data, flags);
+  };
+  make_ssbo(g.morph_offsets_ssbo, morph_offsets.data(), morph_offsets.size() * 4, 0);
+  make_ssbo(g.morph_deltas_ssbo, morph_deltas.data(), morph_deltas.size() * sizeof(GpuMorphDelta), 0);
+  make_ssbo(g.morph_weights_ssbo, g.morph_weights.data(), g.morph_weights.size() * 4, GL_DYNAMIC_STORAGE_BIT);
+  for (std::size_t i = 0; i < asset.meshes.size(); ++i)
+    if (!asset.meshes[i].default_morph_weights.empty()) ANIMA_CHECK(r->set_morph_weights(i, asset.meshes[i].default_morph_weights));
   g.dq.assign(g.palette.size(), skin::DualQuatBone{});
   g.dq_gpu.assign(g.palette.size(), GpuDqBone{vec4(0, 0, 0, 1), vec4(0.0f), vec4(1, 0, 0, 0), vec4(0, 1, 0, 0), vec4(0, 0, 1, 0)});
   glCreateBuffers(1, &g.dq_ssbo);
@@ -421,21 +473,41 @@ Status SceneRenderer::set_morph_weights(std::size_t mesh_index, std::span<const 
                           std::to_string(mesh.morph_targets.size()) + " morph targets",
                       "mesh '" + mesh.name + "'");
   if (mesh.morph_targets.empty()) return ok();
-  MeshGpu& m = gpu_->meshes[mesh_index];
+  Gpu& g = *gpu_;
+  MeshGpu& m = g.meshes[mesh_index];
+  for (std::size_t t = 0; t < weights.size(); ++t) m.weights[t] = std::isfinite(weights[t]) ? weights[t] : 0.0f;
+  std::copy(m.weights.begin(), m.weights.end(), g.morph_weights.begin() + m.weight_offset);
+  glNamedBufferSubData(g.morph_weights_ssbo, static_cast<GLintptr>(m.weight_offset) * 4,
+                       static_cast<GLsizeiptr>(m.weights.size() * 4), m.weights.data());
+  m.morph_dirty = true;
+  m.dirty = true;
+  return ok();
+}
+
+// The CPU morph of mesh i (bind space), when it is out of date.
+void SceneRenderer::morph_on_cpu(std::size_t i) {
+  MeshGpu& m = gpu_->meshes[i];
+  if (!m.morph_dirty) return;
+  const SkinnedMesh& mesh = asset_.meshes[i];
   const std::size_t n = mesh.vertex_count();
   std::copy(mesh.positions.begin(), mesh.positions.end(), m.morphed_positions.begin());
   std::copy(m.base_normals.begin(), m.base_normals.end(), m.morphed_normals.begin());
-  for (std::size_t t = 0; t < weights.size(); ++t) {
-    const float w = weights[t];
-    if (w == 0.0f || !std::isfinite(w)) continue;
+  for (std::size_t t = 0; t < m.weights.size(); ++t) {
+    const float w = m.weights[t];
+    if (w == 0.0f) continue;
     const MorphTarget& target = mesh.morph_targets[t];
     if (!target.position_deltas.empty())
       for (std::size_t v = 0; v < n; ++v) m.morphed_positions[v] += w * target.position_deltas[v];
     if (!target.normal_deltas.empty())
       for (std::size_t v = 0; v < n; ++v) m.morphed_normals[v] += w * target.normal_deltas[v];
   }
-  m.dirty = true;
-  return ok();
+  m.morph_dirty = false;
+}
+
+void SceneRenderer::set_gpu_morph(bool on) {
+  if (on == options_.gpu_morph) return;
+  options_.gpu_morph = on;
+  for (MeshGpu& m : gpu_->meshes) m.dirty = true;
 }
 
 void SceneRenderer::set_skinning(Skinning skinning) {
@@ -447,6 +519,7 @@ void SceneRenderer::set_skinning(Skinning skinning) {
 namespace {
 bool on_cpu(Skinning s) { return s == Skinning::kCpuLinear || s == Skinning::kCpuDualQuat; }
 bool dual_quat(Skinning s) { return s == Skinning::kGpuDualQuat || s == Skinning::kCpuDualQuat; }
+bool morph_on_gpu(const RenderOptions& o, const MeshGpu& m) { return o.gpu_morph && !on_cpu(o.skinning) && m.morph_offset >= 0; }
 }  // namespace
 
 const char* to_string(Skinning s) {
@@ -470,6 +543,8 @@ Status SceneRenderer::prepare_vertices() {
     const SkinnedMesh& mesh = asset_.meshes[i];
     const std::size_t n = mesh.vertex_count();
     const bool skin_here = cpu && m.joint_count > 0;
+    const bool gpu_morph = morph_on_gpu(options_, m);
+    if (!gpu_morph) morph_on_cpu(i);
     if (skin_here) {
       const std::size_t off = static_cast<std::size_t>(m.palette_offset), joints = static_cast<std::size_t>(m.joint_count);
       if (dual_quat(options_.skinning)) {
@@ -484,13 +559,22 @@ Status SceneRenderer::prepare_vertices() {
         ANIMA_CHECK(job.run());
       }
     }
-    const std::vector<vec3>& pos = skin_here ? m.skinned_positions : m.morphed_positions;
-    const std::vector<vec3>& nrm = skin_here ? m.skinned_normals : m.morphed_normals;
+    const std::vector<vec3>& pos = skin_here ? m.skinned_positions : gpu_morph ? mesh.positions : m.morphed_positions;
+    const std::vector<vec3>& nrm = skin_here ? m.skinned_normals : gpu_morph ? m.base_normals : m.morphed_normals;
     for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {pos[v], nrm[v]};
     glNamedBufferSubData(m.dynamic_vbo, 0, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data());
     m.dirty = false;
   }
   return ok();
+}
+
+void SceneRenderer::bind_storage() {
+  const Gpu& g = *gpu_;
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, g.palette_ssbo);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, g.dq_ssbo);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, g.morph_offsets_ssbo);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, g.morph_deltas_ssbo);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, g.morph_weights_ssbo);
 }
 
 Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> positions, std::span<vec3> normals) {
@@ -508,8 +592,9 @@ Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> p
   glUniform1i(g.capture_u.palette_offset, m.palette_offset);
   glUniform1i(g.capture_u.joint_count, on_cpu(options_.skinning) ? 0 : m.joint_count);
   glUniform1i(g.capture_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, g.palette_ssbo);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, g.dq_ssbo);
+  glUniform1i(g.capture_u.morph_offset, morph_on_gpu(options_, m) ? m.morph_offset : -1);
+  glUniform1i(g.capture_u.weight_offset, m.weight_offset);
+  bind_storage();
   glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tfb);
   glEnable(GL_RASTERIZER_DISCARD);
   glBindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);  // surfaceless contexts have no default one
@@ -628,17 +713,18 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
   const bool cpu = on_cpu(options_.skinning);
   glUseProgram(g.mesh_program);
   glUniform1i(g.mesh_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 1, g.dq_ssbo);
+  bind_storage();
   glUniformMatrix4fv(g.mesh_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
   glUniform3fv(g.mesh_u.eye, 1, glm::value_ptr(camera.eye));
   glUniform1i(g.mesh_u.base_texture, 0);
-  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 0, g.palette_ssbo);
   static const Material kDefaultMaterial{.name = "default", .base_color = vec4(0.8f, 0.8f, 0.8f, 1.0f), .roughness = 0.7f};
   for (std::size_t i = 0; i < g.meshes.size(); ++i) {
     const MeshGpu& m = g.meshes[i];
     glBindVertexArray(m.vao);
     glUniform1i(g.mesh_u.palette_offset, m.palette_offset);
     glUniform1i(g.mesh_u.joint_count, cpu ? 0 : m.joint_count);
+    glUniform1i(g.mesh_u.morph_offset, morph_on_gpu(options_, m) ? m.morph_offset : -1);
+    glUniform1i(g.mesh_u.weight_offset, m.weight_offset);
     for (const Draw& d : m.draws) {
       const Material& material = d.material >= 0 && static_cast<std::size_t>(d.material) < asset_.materials.size()
                                      ? asset_.materials[static_cast<std::size_t>(d.material)]

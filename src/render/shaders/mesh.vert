@@ -22,7 +22,20 @@ struct DqBone {
 };
 layout(std430, binding = 1) readonly buffer DqPalette { DqBone u_dq[]; };
 
+// Morph targets, sparse: per vertex a run [offsets[v], offsets[v + 1]) of the deltas that touch
+// it (position.w holds the target index); weights per mesh. Applied before skinning.
+struct MorphDelta {
+  vec4 position;
+  vec4 normal;
+  vec4 tangent;
+};
+layout(std430, binding = 2) readonly buffer MorphOffsets { uint u_morph_offsets[]; };
+layout(std430, binding = 3) readonly buffer MorphDeltas { MorphDelta u_morph_deltas[]; };
+layout(std430, binding = 4) readonly buffer MorphWeights { float u_morph_weights[]; };
+
 uniform mat4 u_view_projection;
+uniform int u_morph_offset;   // -1: no morphing on the GPU
+uniform int u_weight_offset;
 uniform int u_palette_offset;
 uniform int u_joint_count;  // 0: not skinned, vertices are in model space
 uniform int u_skinning;     // 0 linear blend, 1 dual quaternion
@@ -62,8 +75,20 @@ void dq_add(inout DqSum acc, uint j, float w) {
 vec3 rotate(vec4 q, vec3 v) { return v + 2.0 * cross(q.xyz, cross(q.xyz, v) + q.w * v); }
 
 void main() {
-  vec3 position = a_position;
-  vec3 normal = a_normal;
+  vec3 base_position = a_position;
+  vec3 base_normal = a_normal;
+  if (u_morph_offset >= 0) {
+    uint begin = u_morph_offsets[u_morph_offset + gl_VertexID];
+    uint end = u_morph_offsets[u_morph_offset + gl_VertexID + 1];
+    for (uint i = begin; i < end; ++i) {
+      MorphDelta d = u_morph_deltas[i];
+      float w = u_morph_weights[u_weight_offset + int(d.position.w)];
+      base_position += w * d.position.xyz;
+      base_normal += w * d.normal.xyz;
+    }
+  }
+  vec3 position = base_position;
+  vec3 normal = base_normal;
   if (u_joint_count > 0 && u_skinning == 0) {
     mat4 skin = a_weights0.x * joint_matrix(a_joints0.x) + a_weights0.y * joint_matrix(a_joints0.y) +
                 a_weights0.z * joint_matrix(a_joints0.z) + a_weights0.w * joint_matrix(a_joints0.w);
@@ -71,11 +96,11 @@ void main() {
       skin += a_weights1.x * joint_matrix(a_joints1.x) + a_weights1.y * joint_matrix(a_joints1.y) +
               a_weights1.z * joint_matrix(a_joints1.z) + a_weights1.w * joint_matrix(a_joints1.w);
     }
-    position = (skin * vec4(a_position, 1.0)).xyz;
+    position = (skin * vec4(base_position, 1.0)).xyz;
     // The cofactor matrix transforms normals correctly under non-uniform scale and is defined
     // even where the blended matrix is singular.
     mat3 m = mat3(skin);
-    normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * a_normal;
+    normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * base_normal;
   } else if (u_joint_count > 0) {
     DqSum acc = DqSum(vec4(0.0), vec4(0.0), mat3(0.0), vec4(0.0), false);
     dq_add(acc, a_joints0.x, a_weights0.x);
@@ -95,8 +120,8 @@ void main() {
       mat3 s = total > 0.0 ? acc.s / total : mat3(1.0);
       // translation = 2 * dual * conj(real)
       vec3 t = 2.0 * (r.w * d.xyz - d.w * r.xyz + cross(r.xyz, d.xyz));
-      position = rotate(r, s * a_position) + t;
-      normal = rotate(r, mat3(cross(s[1], s[2]), cross(s[2], s[0]), cross(s[0], s[1])) * a_normal);
+      position = rotate(r, s * base_position) + t;
+      normal = rotate(r, mat3(cross(s[1], s[2]), cross(s[2], s[0]), cross(s[0], s[1])) * base_normal);
     }
   }
   v_position = position;

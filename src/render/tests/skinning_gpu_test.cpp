@@ -185,6 +185,52 @@ TEST(GpuSkinning, MatchesTheCpuJobsOnTheMorphAssets) {
   }
 }
 
+TEST(GpuSkinning, MorphThenSkinTheWerewolfWay) {
+  // CesiumMan with two morph targets added: a sparse one (the head grows: only vertices above
+  // 1.3 m move, with normal deltas) and a dense one (every vertex pushed along its normal). Morph
+  // then skin on the GPU must equal the CPU's morph-then-skin on every vertex.
+  REQUIRE_EGL();
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  auto loaded = io::load(path);
+  ASSERT_TRUE(loaded.has_value()) << loaded.error().message();
+  Asset a = std::move(loaded).value();
+  SkinnedMesh& m = a.meshes[0];
+  const std::size_t n = m.vertex_count();
+  MorphTarget head{"head", std::vector<vec3>(n, vec3(0.0f)), std::vector<vec3>(n, vec3(0.0f)), {}};
+  MorphTarget puff{"puff", std::vector<vec3>(n), {}, {}};
+  std::size_t moved = 0;
+  // CesiumMan's mesh is z-up in bind space: height is z.
+  for (std::size_t v = 0; v < n; ++v) {
+    puff.position_deltas[v] = 0.01f * m.normals[v];
+    if (m.positions[v].z > 1.3f) {
+      head.position_deltas[v] = 0.3f * (m.positions[v] - vec3(0, 0, 1.4f));
+      head.normal_deltas[v] = vec3(0.1f, 0.0f, 0.0f);
+      ++moved;
+    }
+  }
+  ASSERT_GT(moved, 50u);
+  ASSERT_LT(moved, n / 2);  // sparse
+  m.morph_targets = {head, puff};
+  check_asset(*ctx, a, "CesiumMan + morphs");
+  // The morph really moves the head on the GPU: weight 1 vs 0.
+  auto r = SceneRenderer::create(*ctx, a, small());
+  ASSERT_TRUE(r) << r.error().message();
+  std::vector<vec3> p0(n), p1(n), nn(n);
+  const float w0[2] = {0.0f, 0.0f}, w1[2] = {1.0f, 0.0f};
+  ASSERT_TRUE((*r)->set_morph_weights(0, w0).has_value());
+  ASSERT_TRUE((*r)->capture_vertices(0, p0, nn).has_value());
+  ASSERT_TRUE((*r)->set_morph_weights(0, w1).has_value());
+  ASSERT_TRUE((*r)->capture_vertices(0, p1, nn).has_value());
+  float most = 0.0f;
+  std::size_t still = 0;
+  for (std::size_t v = 0; v < n; ++v) {
+    most = std::max(most, glm::length(p1[v] - p0[v]));
+    still += p1[v] == p0[v];
+  }
+  EXPECT_GT(most, 0.02f);
+  EXPECT_EQ(still, n - moved);  // exactly the vertices the sparse target leaves out stay put
+}
+
 // A cylinder of radius 0.1 along +y (0..2 m), two joints (origin, y = 1), weights blending from
 // y = 0.6 to 1.4; joint 1 twisted 180 degrees about y.
 Asset twist_asset() {

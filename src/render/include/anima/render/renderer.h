@@ -2,8 +2,9 @@
 // SceneRenderer: draws one Asset (all its meshes, skinned to its skeleton) offscreen.
 //  - Skinning on the GPU (palette of each mesh in a shader storage buffer, up to 8 influences a
 //    vertex), linear blend or dual quaternion, or on the CPU with the skin module's jobs (the
-//    vertices are uploaded skinned); switchable between draws. Morph targets are applied on the
-//    CPU before skinning.
+//    vertices are uploaded skinned); switchable between draws. Morph targets are applied before
+//    skinning: on the GPU (sparse per-vertex deltas and per-mesh weights in storage buffers,
+//    any number of targets) when skinning there, on the CPU otherwise or when gpu_morph is off.
 //  - Lighting in linear space with sRGB output: a warm key light, a cool fill light and a
 //    sky/ground hemispheric ambient; base colour factor x base colour texture x vertex colour.
 //  - 4x MSAA, a fading ground grid on the y = 0 plane, and an optional skeleton overlay (a thin
@@ -38,6 +39,7 @@ struct RenderOptions {
   bool grid = true;
   bool skeleton = false;
   Skinning skinning = Skinning::kGpuLinear;
+  bool gpu_morph = true;  // morph on the GPU when skinning on the GPU
 };
 
 class SceneRenderer {
@@ -54,10 +56,11 @@ class SceneRenderer {
   // the skeleton overlay. Before the first call the rest pose is used.
   Status set_pose(std::span<const mat4> model);
 
-  // Morph weights of mesh `mesh` (one per morph target); applied on the CPU and uploaded.
+  // Morph weights of mesh `mesh` (one per morph target; non-finite weights count as 0).
   Status set_morph_weights(std::size_t mesh, std::span<const float> weights);
 
   void set_skinning(Skinning skinning);
+  void set_gpu_morph(bool on);
   void set_skeleton_visible(bool visible) { options_.skeleton = visible; }
   void set_grid_visible(bool visible) { options_.grid = visible; }
   const RenderOptions& options() const { return options_; }
@@ -75,6 +78,8 @@ class SceneRenderer {
   struct Gpu;
   SceneRenderer(const Asset& asset, const RenderOptions& options);
   Status prepare_vertices();
+  void morph_on_cpu(std::size_t mesh);
+  void bind_storage();
   const Asset& asset_;
   RenderOptions options_;
   std::unique_ptr<Gpu> gpu_;
