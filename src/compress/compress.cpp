@@ -11,13 +11,20 @@ namespace anima {
 namespace {
 
 constexpr std::uint32_t kMagic = 0x504d4341;  // "ACMP"
-constexpr std::uint32_t kLayoutVersion = 2;
+constexpr std::uint32_t kLayoutVersion = 3;
 // Frames per segment: each animated track narrows its range per segment (8 bits per bound and
 // component, relative to the track range), so keys spend their bits on the segment's spread only.
 constexpr std::uint32_t kSegmentFrames = 16;
 constexpr std::uint32_t kSegmentBytes = 6;
 constexpr std::uint8_t kSegmented = 0x80;  // AnimTrack::type flag: the track has segment bounds
 constexpr std::uint8_t kAllKept = 0x40;    // AnimTrack::type flag: every grid key kept, no bitset
+// AnimTrack::type flag: a bit rate per segment (one byte each) instead of the track's one, and
+// per 64-frame word the bit offset of its first key within the track's keys (plus one entry past
+// the last word: the track's length in bits), so any key is found with at most four popcounts.
+// Such a track has no ranks.
+constexpr std::uint8_t kSegRates = 0x20;
+constexpr std::uint32_t kSegmentsPerWord = 64 / kSegmentFrames;
+static_assert(64 % kSegmentFrames == 0 && kSegmentFrames == 16);
 // Bounds of a track without segments: the whole track range.
 constexpr std::uint8_t kFullRange[kSegmentBytes] = {0, 0, 0, 255, 255, 255};
 constexpr std::uint32_t kMaxSamples = 65535;
@@ -30,9 +37,9 @@ enum TrackKind : std::uint8_t { kDefault = 0, kConstant = 1, kAnimated = 2 };
 struct Header {
   std::uint32_t magic, version, joint_count, sample_count;
   float sample_rate, duration;
-  std::uint32_t name_len, const_count, anim_count, words_per_track;
-  std::uint32_t segments_per_track;
-  std::uint32_t off_kinds, off_const, off_anim, off_bitsets, off_ranks, off_segs, off_stream, total;
+  std::uint32_t name_len, const_count, anim_count;
+  std::uint32_t off_kinds, off_const, off_anim, off_bitsets, off_ranks, off_segs, off_rates, off_woffs, off_stream,
+      total;
 };
 
 // Keys of animated track i start in the stream where track i - 1's end: sample() walks the
@@ -88,15 +95,15 @@ inline void smallest_three(const quat& q, int largest, float out[3]) {
     if (i != largest) out[k++] = c[i] * sign;
 }
 
-inline quat from_smallest_three(int largest, const float s[3]) {
+// Where the three kept components go, by the index of the dropped one.
+constexpr std::uint8_t kKeptSlots[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+[[gnu::always_inline]] inline quat from_smallest_three(int largest, const float s[3]) {
   float c[4];
-  int k = 0;
-  float sum = 0.0f;
-  for (int i = 0; i < 4; ++i)
-    if (i != largest) {
-      c[i] = s[k++];
-      sum += c[i] * c[i];
-    }
+  const float sum = s[0] * s[0] + s[1] * s[1] + s[2] * s[2];
+  c[kKeptSlots[largest][0]] = s[0];
+  c[kKeptSlots[largest][1]] = s[1];
+  c[kKeptSlots[largest][2]] = s[2];
   // Unit length by construction unless quantization pushed the three past 1: renormalize then only.
   c[largest] = std::sqrt(std::max(0.0f, 1.0f - sum));
   const quat q(c[3], c[0], c[1], c[2]);
@@ -108,7 +115,7 @@ inline quat from_xyz_positive_w(const float v[3]) {
   return glm::normalize(quat(w, v[0], v[1], v[2]));
 }
 
-inline quat nlerp(const quat& a, const quat& b, float t) {
+[[gnu::always_inline]] inline quat nlerp(const quat& a, const quat& b, float t) {
   const float d = glm::dot(a, b);
   const quat bb = d < 0.0f ? -b : b;
   const quat q(a.w + (bb.w - a.w) * t, a.x + (bb.x - a.x) * t, a.y + (bb.y - a.y) * t, a.z + (bb.z - a.z) * t);
@@ -116,6 +123,14 @@ inline quat nlerp(const quat& a, const quat& b, float t) {
 }
 
 // ---- bit stream ----
+
+// Population count without a libgcc call (the build targets baseline x86-64, no POPCNT).
+[[gnu::always_inline]] inline std::uint32_t popcount64(std::uint64_t v) {
+  v = v - ((v >> 1) & 0x5555555555555555ull);
+  v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+  v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  return std::uint32_t((v * 0x0101010101010101ull) >> 56);
+}
 
 inline std::uint64_t read_bits(const std::uint8_t* stream, std::uint64_t bit, int count) {
   std::uint64_t word;
@@ -144,32 +159,67 @@ inline void segment_range(const float mn[3], const float ext[3], const std::uint
   e = float(seg[3 + c]) * step;
 }
 
-// Decoded key `rank` (at grid frame `frame`) of an animated track; `segs` are its segment bounds.
-inline vec3 decode_vec(const std::uint8_t* stream, std::uint64_t base, const std::uint8_t* segs, const AnimTrack& a,
-                       std::uint32_t rank, std::uint32_t frame) {
-  const std::uint64_t at = base + std::uint64_t(rank) * key_bits(a.type & 3, a.bits);
-  const std::uint8_t* seg = (a.type & kSegmented) ? segs + (frame / kSegmentFrames) * kSegmentBytes : kFullRange;
-  vec3 v;
-  for (int c = 0; c < 3; ++c) {
-    float lo, e;
-    segment_range(a.min, a.ext, seg, c, lo, e);
-    v[c] = dequantize(std::uint32_t(read_bits(stream, at + std::uint64_t(c) * a.bits, a.bits)), lo, e, a.bits);
+inline bool valid_bits(unsigned bits) { return (bits >= 1 && bits <= 20) || bits == kRawBits; }
+
+// The three components of the key at bit `at` of the stream (after the 2-bit largest index for
+// rotations), quantized with `bits` inside segment bounds `seg`. Up to 18 bits a component, one
+// 64-bit load holds the whole key (2 + 54 bits plus a shift of at most 7).
+[[gnu::always_inline]] inline void decode3(const std::uint8_t* stream, std::uint64_t at, const std::uint8_t* seg,
+                                           const AnimTrack& a, int bits, bool rotation, float out[3], int& largest) {
+  std::uint64_t word;
+  std::memcpy(&word, stream + (at >> 3), 8);
+  word >>= (at & 7);
+  largest = int(word & 3);
+  const int skip = rotation ? 2 : 0;
+  if (bits <= 18) {
+    word >>= skip;
+    const std::uint64_t mask = (std::uint64_t(1) << bits) - 1;
+    for (int c = 0; c < 3; ++c) {
+      float lo, e;
+      segment_range(a.min, a.ext, seg, c, lo, e);
+      out[c] = dequantize(std::uint32_t((word >> (c * bits)) & mask), lo, e, bits);
+    }
+  } else {
+    for (int c = 0; c < 3; ++c) {
+      float lo, e;
+      segment_range(a.min, a.ext, seg, c, lo, e);
+      out[c] = dequantize(std::uint32_t(read_bits(stream, at + skip + std::uint64_t(c) * bits, bits)), lo, e, bits);
+    }
   }
-  return v;
 }
 
-inline quat decode_quat(const std::uint8_t* stream, std::uint64_t base, const std::uint8_t* segs, const AnimTrack& a,
-                        std::uint32_t rank, std::uint32_t frame) {
-  const std::uint64_t at = base + std::uint64_t(rank) * key_bits(kR, a.bits);
-  const std::uint8_t* seg = (a.type & kSegmented) ? segs + (frame / kSegmentFrames) * kSegmentBytes : kFullRange;
-  const int largest = int(read_bits(stream, at, 2));
-  float s[3];
-  for (int c = 0; c < 3; ++c) {
-    float lo, e;
-    segment_range(a.min, a.ext, seg, c, lo, e);
-    s[c] = dequantize(std::uint32_t(read_bits(stream, at + 2 + std::uint64_t(c) * a.bits, a.bits)), lo, e, a.bits);
-  }
-  return from_smallest_three(largest, s);
+[[gnu::always_inline]] inline vec3 decode_vec(const std::uint8_t* stream, std::uint64_t at, const std::uint8_t* seg,
+                                              const AnimTrack& a, int bits) {
+  float v[3];
+  int unused;
+  decode3(stream, at, seg, a, bits, false, v, unused);
+  return vec3(v[0], v[1], v[2]);
+}
+
+[[gnu::always_inline]] inline quat decode_quat(const std::uint8_t* stream, std::uint64_t at, const std::uint8_t* seg,
+                                               const AnimTrack& a, int bits) {
+  float v[3];
+  int largest;
+  decode3(stream, at, seg, a, bits, true, v, largest);
+  return from_smallest_three(largest, v);
+}
+
+// Bit offset (within its track) of the kept key at frame k of a per-segment-rate track: the
+// word's offset plus the keys of the word's earlier segments and of k's segment before k.
+// `word` is the key bitset word of k (all ones when every key is kept).
+[[gnu::always_inline]] inline std::uint64_t seg_key_offset(std::uint64_t word, const std::uint32_t* woffs,
+                                                          const std::uint8_t* rates, int type, std::uint32_t k) {
+  const std::uint32_t w = k >> 6, lane_k = (k >> 4) & 3;
+  const std::uint64_t below = word & ((std::uint64_t(1) << (k & 63)) - 1);
+  // Kept keys below k per 16-frame lane of the word (SWAR popcount stopped at 16-bit sums).
+  std::uint64_t v = below - ((below >> 1) & 0x5555555555555555ull);
+  v = (v & 0x3333333333333333ull) + ((v >> 2) & 0x3333333333333333ull);
+  v = (v + (v >> 4)) & 0x0f0f0f0f0f0f0f0full;
+  v = (v + (v >> 8)) & 0x00ff00ff00ff00ffull;
+  const std::uint8_t* r = rates + w * kSegmentsPerWord;
+  std::uint64_t off = woffs[w];
+  for (std::uint32_t l = 0; l <= lane_k; ++l) off += ((v >> (16 * l)) & 0xffu) * std::uint64_t(key_bits(type, r[l]));
+  return off;
 }
 
 const Header& header(const std::uint8_t* d) { return *reinterpret_cast<const Header*>(d); }
@@ -274,7 +324,10 @@ struct TrackState {
   std::vector<std::uint32_t> codes;  // 3 per frame (+ largest index for rotations in codes_idx)
   std::vector<std::uint8_t> largest;
   std::vector<std::uint8_t> segs;    // kSegmentBytes per segment
+  std::vector<float> st;             // 3 source values per frame (smallest-three for rotations)
+  std::vector<std::uint8_t> seg_bits;  // bit rate per segment (all `bits` unless seg_rates)
   bool segmented = false;
+  bool seg_rates = false;
 };
 
 class Builder {
@@ -395,47 +448,54 @@ class Builder {
 
   float full_error(std::size_t j, float limit) { return subtree_error(j, 0, n_ - 1, limit); }
 
-  // Quantizes an animated track at `bits` (all keys kept), filling the decoded values.
-  void quantize_track(std::size_t j, int type, int bits) {
+  // Source values, ranges and segment bounds of an animated track (after `segmented` is set).
+  void prepare_track(std::size_t j, int type) {
     TrackState& s = tracks_[j * 3 + type];
-    s.bits = bits;
     s.codes.assign(std::size_t(n_) * 3, 0);
+    s.st.assign(std::size_t(n_) * 3, 0.0f);
+    s.seg_bits.assign((n_ + kSegmentFrames - 1) / kSegmentFrames, std::uint8_t(kRawBits));
     if (type == kR) {
       s.largest.assign(n_, 0);
       s.qdec.resize(n_);
-      std::vector<float> st(std::size_t(n_) * 3);
       for (std::uint32_t f = 0; f < n_; ++f) {
         const quat& q = raw_local_[idx(f, j)].rotation;
         s.largest[f] = std::uint8_t(largest_index(q));
-        smallest_three(q, s.largest[f], &st[std::size_t(f) * 3]);
-      }
-      range(st, s);
-      for (std::uint32_t f = 0; f < n_; ++f) {
-        float v[3];
-        for (int c = 0; c < 3; ++c) {
-          float lo, e;
-          segment_range(s.mn, s.ext, &s.segs[(f / kSegmentFrames) * kSegmentBytes], c, lo, e);
-          s.codes[f * 3 + c] = quantize(st[f * 3 + c], lo, e, bits);
-          v[c] = dequantize(s.codes[f * 3 + c], lo, e, bits);
-        }
-        s.qdec[f] = from_smallest_three(s.largest[f], v);
+        smallest_three(q, s.largest[f], &s.st[std::size_t(f) * 3]);
       }
     } else {
       s.vdec.resize(n_);
-      std::vector<float> st(std::size_t(n_) * 3);
       for (std::uint32_t f = 0; f < n_; ++f) {
         const vec3& v = type == kT ? raw_local_[idx(f, j)].translation : raw_local_[idx(f, j)].scale;
-        for (int c = 0; c < 3; ++c) st[f * 3 + c] = v[c];
+        for (int c = 0; c < 3; ++c) s.st[f * 3 + c] = v[c];
       }
-      range(st, s);
-      for (std::uint32_t f = 0; f < n_; ++f)
-        for (int c = 0; c < 3; ++c) {
-          float lo, e;
-          segment_range(s.mn, s.ext, &s.segs[(f / kSegmentFrames) * kSegmentBytes], c, lo, e);
-          s.codes[f * 3 + c] = quantize(st[f * 3 + c], lo, e, bits);
-          s.vdec[f][c] = dequantize(s.codes[f * 3 + c], lo, e, bits);
-        }
     }
+    range(s.st, s);
+  }
+
+  // Quantizes segments [g0, g1) of a prepared track at `bits`, filling codes and decoded values.
+  void quantize_segments(TrackState& s, int type, std::uint32_t g0, std::uint32_t g1, int bits) const {
+    for (std::uint32_t g = g0; g < g1; ++g) {
+      s.seg_bits[g] = std::uint8_t(bits);
+      const std::uint8_t* seg = &s.segs[std::size_t(g) * kSegmentBytes];
+      float lo[3], e[3];
+      for (int c = 0; c < 3; ++c) segment_range(s.mn, s.ext, seg, c, lo[c], e[c]);
+      for (std::uint32_t f = g * kSegmentFrames; f < std::min(n_, (g + 1) * kSegmentFrames); ++f) {
+        float v[3];
+        for (int c = 0; c < 3; ++c) {
+          s.codes[f * 3 + c] = quantize(s.st[f * 3 + c], lo[c], e[c], bits);
+          v[c] = dequantize(s.codes[f * 3 + c], lo[c], e[c], bits);
+        }
+        if (type == kR) s.qdec[f] = from_smallest_three(s.largest[f], v);
+        else s.vdec[f] = vec3(v[0], v[1], v[2]);
+      }
+    }
+  }
+
+  // Quantizes a prepared animated track at `bits` throughout (all keys kept).
+  void quantize_track(std::size_t j, int type, int bits) {
+    TrackState& s = tracks_[j * 3 + type];
+    s.bits = bits;
+    quantize_segments(s, type, 0, std::uint32_t(s.seg_bits.size()), bits);
   }
 
   void range(const std::vector<float>& st, TrackState& s) const {
@@ -479,7 +539,16 @@ class Builder {
     const std::size_t words = (n + 63) / 64;
     const std::size_t segments = (n + kSegmentFrames - 1) / kSegmentFrames;
     const bool all = kept == n;
-    return sizeof(AnimTrack) + (all ? 0 : words * 10) + (s.segmented ? segments * kSegmentBytes : 0) + (kept * std::size_t(key_bits(type, s.bits)) + 7) / 8;
+    std::size_t key_total = 0;
+    if (s.seg_rates) {
+      for (std::uint32_t f = 0; f < n; ++f)
+        if (s.kept[f]) key_total += std::size_t(key_bits(type, s.seg_bits[f / kSegmentFrames]));
+    } else {
+      key_total = kept * std::size_t(key_bits(type, s.bits));
+    }
+    return sizeof(AnimTrack) + (all ? 0 : words * (s.seg_rates ? 8 : 10)) +
+           (s.segmented ? segments * kSegmentBytes : 0) + (s.seg_rates ? segments + (words + 1) * 4 : 0) +
+           (key_total + 7) / 8;
   }
 
   void decide_joint(std::size_t j, float bound_scale) {
@@ -530,12 +599,18 @@ class Builder {
     const float base = full_error(j, limit);
     TrackState best[3];
     std::size_t best_bytes = SIZE_MAX;
-    for (int variant = 0; variant < 6; ++variant) {
+    for (int variant = 0; variant < 9; ++variant) {
       const float beta = (variant % 3 == 0) ? 0.35f : (variant % 3 == 1 ? 0.7f : 1.0f);
-      for (int t = 0; t < 3; ++t) s[t].segmented = variant >= 3;
+      for (int t = 0; t < 3; ++t) {
+        s[t].segmented = variant >= 3;
+        s[t].seg_rates = variant >= 6;
+      }
       if (variant >= 3 && n_ <= kSegmentFrames) break;  // one segment: the track range already is its range
+      for (int t = 0; t < 3; ++t)
+        if (s[t].kind == kAnimated) prepare_track(j, t);
       const float qlimit = base + (limit - base) * beta;
       choose_bits(j, qlimit);
+      if (variant >= 6) choose_segment_bits(j, qlimit);
       reduce_keys(j, limit);
       // Removing a few keys can cost more (the kept-key bitset) than it saves: put them back
       // when that is smaller and still verified.
@@ -600,6 +675,32 @@ class Builder {
     }
   }
 
+  // Per segment, lower each track's rate below the track's own while the segment's frames stay
+  // within the limit (all keys kept: a frame's error depends on its own keys only).
+  void choose_segment_bits(std::size_t j, float qlimit) {
+    TrackState* s = &tracks_[j * 3];
+    const std::uint32_t segments = (n_ + kSegmentFrames - 1) / kSegmentFrames;
+    int track_rate[3] = {0, 0, 0};
+    for (int t = 0; t < 3; ++t)
+      if (s[t].kind == kAnimated)
+        while (kBitRates[track_rate[t]] != s[t].bits) ++track_rate[t];
+    for (std::uint32_t g = 0; g < segments; ++g) {
+      const std::uint32_t f0 = g * kSegmentFrames, f1 = std::min(n_, f0 + kSegmentFrames) - 1;
+      for (int t : {kR, kT, kS}) {
+        if (s[t].kind != kAnimated) continue;
+        int r = track_rate[t];
+        while (r > 0) {
+          quantize_segments(s[t], t, g, g + 1, kBitRates[r - 1]);
+          if (subtree_error(j, f0, f1, qlimit) > qlimit) {
+            quantize_segments(s[t], t, g, g + 1, kBitRates[r]);
+            break;
+          }
+          --r;
+        }
+      }
+    }
+  }
+
   // Greedy key removal, left to right per track: a key goes when interpolating its neighbours
   // keeps the subtree within the limit on every frame the change touches.
   void reduce_keys(std::size_t j, float limit) {
@@ -651,7 +752,8 @@ CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks
   std::vector<AnimTrack> anims;
   std::vector<std::uint64_t> bitsets;
   std::vector<std::uint16_t> ranks;
-  std::vector<std::uint8_t> kinds, segs;
+  std::vector<std::uint32_t> woffs;
+  std::vector<std::uint8_t> kinds, segs, rates;
   BitWriter stream;
   const std::uint32_t words = (n + 63) / 64;
   for (std::size_t i = 0; i < tracks.size(); ++i) {
@@ -668,7 +770,7 @@ CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks
     } else if (s.kind == kAnimated) {
       AnimTrack a{};
       a.bits = std::uint8_t(s.bits);
-      a.type = std::uint8_t(type | (s.segmented ? kSegmented : 0));
+      a.type = std::uint8_t(type | (s.segmented ? kSegmented : 0) | (s.seg_rates ? kSegRates : 0));
       for (int c = 0; c < 3; ++c) {
         a.min[c] = s.mn[c];
         a.ext[c] = s.ext[c];
@@ -678,15 +780,27 @@ CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks
       if (all) a.type |= kAllKept;
       const std::size_t first_word = bitsets.size();
       if (!all) bitsets.resize(first_word + words, 0);
+      const std::uint64_t track_start = stream.bit;
+      double bit_sum = 0;
       for (std::uint32_t f = 0; f < n; ++f) {
+        if (s.seg_rates && f % 64 == 0) woffs.push_back(std::uint32_t(stream.bit - track_start));
         if (!s.kept[f]) continue;
+        const int bits = s.seg_rates ? s.seg_bits[f / kSegmentFrames] : s.bits;
         if (!all) bitsets[first_word + f / 64] |= std::uint64_t(1) << (f % 64);
         if (type == kR) stream.put(s.largest[f], 2);
-        for (int c = 0; c < 3; ++c) stream.put(s.codes[f * 3 + c], s.bits);
+        for (int c = 0; c < 3; ++c) stream.put(s.codes[f * 3 + c], bits);
+        bit_sum += bits;
         ++kept;
       }
+      if (s.seg_rates) {
+        woffs.push_back(std::uint32_t(stream.bit - track_start));
+        rates.insert(rates.end(), s.seg_bits.begin(), s.seg_bits.end());
+        // For stats only: the mean rate of the kept keys.
+        a.bits = std::uint8_t(std::clamp(int(std::lround(bit_sum / std::max(kept, 1u))), 1, 20));
+        if (std::all_of(s.seg_bits.begin(), s.seg_bits.end(), [](std::uint8_t b) { return b == kRawBits; })) a.bits = kRawBits;
+      }
       std::uint16_t before = 0;
-      for (std::uint32_t w = 0; !all && w < words; ++w) {
+      for (std::uint32_t w = 0; !all && !s.seg_rates && w < words; ++w) {
         ranks.push_back(before);
         before = std::uint16_t(before + std::popcount(bitsets[first_word + w]));
       }
@@ -705,8 +819,6 @@ CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks
   h.name_len = std::uint32_t(clip.name.size());
   h.const_count = std::uint32_t(consts.size() / 3);
   h.anim_count = std::uint32_t(anims.size());
-  h.words_per_track = words;
-  h.segments_per_track = (n + kSegmentFrames - 1) / kSegmentFrames;
   std::size_t at = sizeof(Header) + clip.name.size();
   h.off_kinds = std::uint32_t(at);
   at = align8(at + kinds.size());
@@ -720,6 +832,11 @@ CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks
   at += ranks.size() * 2;
   h.off_segs = std::uint32_t(at);
   at += segs.size();
+  h.off_rates = std::uint32_t(at);
+  at += rates.size();
+  if (!woffs.empty()) at = (at + 3) & ~std::size_t(3);
+  h.off_woffs = std::uint32_t(at);
+  at += woffs.size() * 4;
   h.off_stream = std::uint32_t(at);
   at += stream.bytes.size() + 8;  // 8 bytes of slack: read_bits loads whole words
   h.total = std::uint32_t(at);
@@ -733,6 +850,8 @@ CompressedClip serialize(const Clip& clip, const std::vector<TrackState>& tracks
   if (!bitsets.empty()) std::memcpy(data.get() + h.off_bitsets, bitsets.data(), bitsets.size() * 8);
   if (!ranks.empty()) std::memcpy(data.get() + h.off_ranks, ranks.data(), ranks.size() * 2);
   if (!segs.empty()) std::memcpy(data.get() + h.off_segs, segs.data(), segs.size());
+  if (!rates.empty()) std::memcpy(data.get() + h.off_rates, rates.data(), rates.size());
+  if (!woffs.empty()) std::memcpy(data.get() + h.off_woffs, woffs.data(), woffs.size() * 4);
   if (!stream.bytes.empty()) std::memcpy(data.get() + h.off_stream, stream.bytes.data(), stream.bytes.size());
   return CompressedClip::adopt(std::move(data), at);
 }
@@ -767,8 +886,6 @@ Result<CompressedClip> CompressedClip::from_bytes(std::span<const std::uint8_t> 
   if (!std::isfinite(h.duration) || h.duration < 0.0f || !std::isfinite(h.sample_rate) || h.sample_rate < 0.0f ||
       (h.sample_count > 1 && !(h.sample_rate > 0.0f)))
     return fail("duration or sample rate is not a finite number >= 0");
-  if (h.words_per_track != (h.sample_count + 63) / 64 || h.segments_per_track != (h.sample_count + kSegmentFrames - 1) / kSegmentFrames)
-    return fail("bitset words or segment count disagree with the sample count");
   const std::uint64_t total = h.total;
   auto inside = [&](std::uint64_t off, std::uint64_t len, std::uint64_t align) {
     return off % align == 0 && off <= total && len <= total - off;
@@ -793,7 +910,7 @@ Result<CompressedClip> CompressedClip::from_bytes(std::span<const std::uint8_t> 
     if (!std::isfinite(v)) return fail("constant value " + std::to_string(i) + " is not finite");
   }
   // Per animated track: its flags, bit rate, ranges and kept keys, in the order sample() walks them.
-  std::uint64_t bitset_tracks = 0, seg_tracks = 0, stream_bits = 0;
+  std::uint64_t bitset_tracks = 0, rank_tracks = 0, seg_tracks = 0, rate_tracks = 0, stream_bits = 0;
   std::vector<AnimTrack> list(anims);
   if (anims) std::memcpy(list.data(), d + h.off_anim, anims * sizeof(AnimTrack));
   std::uint64_t ai = 0;
@@ -801,43 +918,78 @@ Result<CompressedClip> CompressedClip::from_bytes(std::span<const std::uint8_t> 
     if (d[h.off_kinds + i] != kAnimated) continue;
     const AnimTrack& a = list[ai];
     const std::string at = "animated track " + std::to_string(ai++);
-    if ((a.type & 3) != i % 3 || (a.type & ~std::uint8_t(3 | kSegmented | kAllKept)) != 0) return fail(at + ": bad type flags");
-    if (!((a.bits >= 1 && a.bits <= 20) || a.bits == kRawBits)) return fail(at + ": bit rate " + std::to_string(a.bits));
+    if ((a.type & 3) != i % 3 || (a.type & ~std::uint8_t(3 | kSegmented | kAllKept | kSegRates)) != 0)
+      return fail(at + ": bad type flags");
+    if (!valid_bits(a.bits)) return fail(at + ": bit rate " + std::to_string(a.bits));
     for (int c = 0; c < 3; ++c)
       if (!std::isfinite(a.min[c]) || !std::isfinite(a.ext[c]) || a.ext[c] < 0.0f) return fail(at + ": range is not finite");
     if (a.type & kAllKept) {
       if (a.kept != h.sample_count) return fail(at + ": all keys kept but " + std::to_string(a.kept) + " counted");
     } else {
       ++bitset_tracks;
+      rank_tracks += (a.type & kSegRates) == 0;
     }
     if (a.type & kSegmented) ++seg_tracks;
-    stream_bits += std::uint64_t(a.kept) * std::uint64_t(key_bits(a.type & 3, a.bits));
+    if (a.type & kSegRates) ++rate_tracks;
+    else stream_bits += std::uint64_t(a.kept) * std::uint64_t(key_bits(a.type & 3, a.bits));
   }
-  const std::uint64_t words = h.words_per_track;
-  if (!inside(h.off_bitsets, bitset_tracks * words * 8, 8) || !inside(h.off_ranks, bitset_tracks * words * 2, 2) ||
-      !inside(h.off_segs, seg_tracks * h.segments_per_track * kSegmentBytes, 1) ||
-      !inside(h.off_stream, (stream_bits + 7) / 8 + 8, 1))
-    return fail("bitsets, ranks, segments or key stream outside the block");
+  // Per track: bitset words and segments follow from the sample count.
+  const std::uint64_t words = (h.sample_count + 63) / 64, segments = (h.sample_count + kSegmentFrames - 1) / kSegmentFrames;
+  if (!inside(h.off_bitsets, bitset_tracks * words * 8, 8) || !inside(h.off_ranks, rank_tracks * words * 2, 2) ||
+      !inside(h.off_segs, seg_tracks * segments * kSegmentBytes, 1) ||
+      !inside(h.off_rates, rate_tracks * segments, 1) ||
+      !inside(h.off_woffs, rate_tracks * (words + 1) * 4, rate_tracks ? 4 : 1))
+    return fail("bitsets, ranks, segments, rates or word offsets outside the block");
   // Bitsets: frame 0 kept (the sampler walks back to it), nothing past the last frame, ranks
-  // equal to the popcounts before each word, and the kept count to the total.
-  std::uint64_t b = 0;
+  // equal to the popcounts before each word, and the kept count to the total. Per-segment rates:
+  // valid rates, and word offsets equal to the key bits before each word (the last entry the
+  // track's length, which is what the stream must hold).
+  std::uint64_t b = 0, rb = 0, rr = 0;
   for (const AnimTrack& a : list) {
-    if (a.type & kAllKept) continue;
-    std::uint64_t before = 0;
+    const bool all = (a.type & kAllKept) != 0, per_seg = (a.type & kSegRates) != 0;
+    std::uint64_t before = 0, offset = 0;
+    const std::uint8_t* rates = d + h.off_rates + rr * segments;
+    if (per_seg)
+      for (std::uint64_t g = 0; g < segments; ++g)
+        if (!valid_bits(rates[g])) return fail("a segment bit rate is " + std::to_string(rates[g]));
     for (std::uint64_t w = 0; w < words; ++w) {
-      std::uint64_t bits;
-      std::uint16_t rank;
-      std::memcpy(&bits, d + h.off_bitsets + 8 * (b * words + w), 8);
-      std::memcpy(&rank, d + h.off_ranks + 2 * (b * words + w), 2);
-      if (w == 0 && !(bits & 1)) return fail("a key bitset does not keep frame 0");
+      std::uint64_t bits = ~std::uint64_t(0);
+      if (!all) std::memcpy(&bits, d + h.off_bitsets + 8 * (b * words + w), 8);
       const std::uint64_t used = h.sample_count - 64 * w;
-      if (used < 64 && (bits >> used) != 0) return fail("a key bitset keeps frames past the end");
-      if (rank != before) return fail("a key rank disagrees with its bitset");
+      if (used < 64) bits &= all ? ((std::uint64_t(1) << used) - 1) : ~std::uint64_t(0);
+      if (!all) {
+        if (w == 0 && !(bits & 1)) return fail("a key bitset does not keep frame 0");
+        if (used < 64 && (bits >> used) != 0) return fail("a key bitset keeps frames past the end");
+        if (!per_seg) {
+          std::uint16_t rank;
+          std::memcpy(&rank, d + h.off_ranks + 2 * (rb * words + w), 2);
+          if (rank != before) return fail("a key rank disagrees with its bitset");
+        }
+      }
+      if (per_seg) {
+        std::uint32_t woff;
+        std::memcpy(&woff, d + h.off_woffs + 4 * (rr * (words + 1) + w), 4);
+        if (woff != offset) return fail("a word offset disagrees with the segment rates");
+        for (std::uint64_t g = 0; g < kSegmentsPerWord && w * kSegmentsPerWord + g < segments; ++g)
+          offset += std::uint64_t(std::popcount((bits >> (16 * g)) & 0xffffu)) *
+                    std::uint64_t(key_bits(a.type & 3, rates[w * kSegmentsPerWord + g]));
+      }
       before += std::uint64_t(std::popcount(bits));
     }
     if (before != a.kept) return fail("a kept-key count disagrees with its bitset");
-    ++b;
+    if (per_seg) {
+      std::uint32_t woff;
+      std::memcpy(&woff, d + h.off_woffs + 4 * (rr * (words + 1) + words), 4);
+      if (woff != offset) return fail("a track length disagrees with the segment rates");
+      stream_bits += offset;
+      ++rr;
+    }
+    if (!all) {
+      ++b;
+      rb += !per_seg;
+    }
   }
+  if (!inside(h.off_stream, (stream_bits + 7) / 8 + 8, 1)) return fail("key stream outside the block");
   auto data = std::make_unique<std::uint8_t[]>(bytes.size());
   std::memcpy(data.get(), bytes.data(), bytes.size());
   return adopt(std::move(data), bytes.size());
@@ -866,6 +1018,7 @@ CompressedClip::Stats CompressedClip::stats() const {
   double bits = 0;
   for (std::uint32_t a = 0; a < h.anim_count; ++a) {
     st.kept_keys += anims[a].kept;
+    st.segment_rate_tracks += (anims[a].type & kSegRates) != 0;
     bits += anims[a].bits;
   }
   st.grid_keys = std::uint64_t(h.anim_count) * h.sample_count;
@@ -939,9 +1092,11 @@ Status sample_impl(const CompressedClip& clip, const Skeleton& skeleton, float t
   const auto* ranks = reinterpret_cast<const std::uint16_t*>(d + h.off_ranks);
   const std::uint8_t* stream = d + h.off_stream;
   const std::uint8_t* segs = d + h.off_segs;
-  const std::uint32_t words = h.words_per_track;
+  const std::uint8_t* rates = d + h.off_rates;
+  const auto* woffs = reinterpret_cast<const std::uint32_t*>(d + h.off_woffs);
+  const std::uint32_t words = (h.sample_count + 63) / 64, segments = (h.sample_count + kSegmentFrames - 1) / kSegmentFrames;
   std::uint32_t ci = 0, ai = 0;
-  std::size_t seg_at = 0, word_at = 0;
+  std::size_t seg_at = 0, word_at = 0, rank_at = 0, rate_at = 0, woff_at = 0;
   std::uint64_t stream_at = 0;
   const auto rest = skeleton.rest_pose();
   for (std::uint32_t j = 0; j < h.joint_count; ++j) {
@@ -957,13 +1112,25 @@ Status sample_impl(const CompressedClip& clip, const Skeleton& skeleton, float t
         continue;
       }
       const AnimTrack& a = anims[ai];
+      const bool per_seg = (a.type & kSegRates) != 0;
       const std::uint64_t* bits = bitsets + word_at;
-      const std::uint16_t* rk = ranks + word_at;
-      if (!(a.type & kAllKept)) word_at += words;
+      const std::uint16_t* rk = ranks + rank_at;
+      if (!(a.type & kAllKept)) {
+        word_at += words;
+        if (!per_seg) rank_at += words;
+      }
       const std::uint8_t* sg = segs + seg_at;
-      if (a.type & kSegmented) seg_at += std::size_t(h.segments_per_track) * kSegmentBytes;
+      if (a.type & kSegmented) seg_at += std::size_t(segments) * kSegmentBytes;
+      const std::uint8_t* rt = rates + rate_at;
+      const std::uint32_t* wo = woffs + woff_at;
       const std::uint64_t base = stream_at;
-      stream_at += std::uint64_t(a.kept) * key_bits(type, a.bits);
+      if (per_seg) {
+        rate_at += segments;
+        woff_at += words + 1;
+        stream_at += wo[words];
+      } else {
+        stream_at += std::uint64_t(a.kept) * key_bits(type, a.bits);
+      }
       SamplingContext::Cursor* cur = cursors ? &cursors[ai] : nullptr;
       ++ai;
       // The cached pair still brackets the time: reuse its decoded keys (forward playback stays
@@ -988,7 +1155,7 @@ Status sample_impl(const CompressedClip& clip, const Skeleton& skeleton, float t
       std::uint64_t m = bits[w] & ((f & 63) == 63 ? ~std::uint64_t(0) : ((std::uint64_t(1) << ((f & 63) + 1)) - 1));
       while (m == 0) m = bits[--w];
       k0 = w * 64 + 63 - std::uint32_t(std::countl_zero(m));
-      r0 = rk[w] + std::uint32_t(std::popcount(m)) - 1;
+      if (!per_seg) r0 = rk[w] + popcount64(m) - 1;
       k1 = k0;
       if (k0 + 1 < h.sample_count && pos > float(k0)) {
         std::uint32_t w1 = (k0 + 1) >> 6;
@@ -998,14 +1165,30 @@ Status sample_impl(const CompressedClip& clip, const Skeleton& skeleton, float t
       }
       }
       const float alpha = k1 == k0 ? 0.0f : (pos - float(k0)) / float(k1 - k0);
+      // Bit positions and rates of the two keys.
+      std::uint64_t at0, at1;
+      int b0 = a.bits, b1 = a.bits;
+      if (!per_seg) {
+        at0 = base + std::uint64_t(r0) * key_bits(type, a.bits);
+        at1 = at0 + key_bits(type, a.bits);
+      } else {
+        const bool all = (a.type & kAllKept) != 0;
+        b0 = rt[k0 >> 4];
+        b1 = rt[k1 >> 4];
+        at0 = base + seg_key_offset(all ? ~std::uint64_t(0) : bits[k0 >> 6], wo, rt, type, k0);
+        at1 = (k1 >> 4) == (k0 >> 4) ? at0 + key_bits(type, b0)
+                                     : base + seg_key_offset(all ? ~std::uint64_t(0) : bits[k1 >> 6], wo, rt, type, k1);
+      }
+      const std::uint8_t* sg0 = (a.type & kSegmented) ? sg + (k0 / kSegmentFrames) * kSegmentBytes : kFullRange;
+      const std::uint8_t* sg1 = (a.type & kSegmented) ? sg + (k1 / kSegmentFrames) * kSegmentBytes : kFullRange;
       if (type == kR) {
-        const quat q0 = decode_quat(stream, base, sg, a, r0, k0);
-        const quat q1 = k1 == k0 ? q0 : decode_quat(stream, base, sg, a, r0 + 1, k1);
+        const quat q0 = decode_quat(stream, at0, sg0, a, b0);
+        const quat q1 = k1 == k0 ? q0 : decode_quat(stream, at1, sg1, a, b1);
         x.rotation = alpha <= 0.0f ? q0 : (alpha >= 1.0f ? q1 : nlerp(q0, q1, alpha));
         if (cur) *cur = {k0, k1, vec4(q0.x, q0.y, q0.z, q0.w), vec4(q1.x, q1.y, q1.z, q1.w)};
       } else {
-        const vec3 v0 = decode_vec(stream, base, sg, a, r0, k0);
-        const vec3 v1 = k1 == k0 ? v0 : decode_vec(stream, base, sg, a, r0 + 1, k1);
+        const vec3 v0 = decode_vec(stream, at0, sg0, a, b0);
+        const vec3 v1 = k1 == k0 ? v0 : decode_vec(stream, at1, sg1, a, b1);
         (type == kT ? x.translation : x.scale) = alpha <= 0.0f ? v0 : (alpha >= 1.0f ? v1 : v0 + (v1 - v0) * alpha);
         if (cur) *cur = {k0, k1, vec4(v0, 0.0f), vec4(v1, 0.0f)};
       }

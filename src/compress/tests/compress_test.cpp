@@ -23,7 +23,7 @@ struct Outcome {
 };
 
 // Compresses and checks with the metric (independent of the builder's own bookkeeping).
-Outcome check_clip(const Clip& clip, const Skeleton& skel, float unit_m, float error_cm) {
+Outcome check_clip(const Clip& clip, const Skeleton& skel, float unit_m, float error_cm, CompressedClip* keep = nullptr) {
   compress::Options o;
   o.error_cm = error_cm;
   o.unit_m = unit_m;
@@ -46,11 +46,12 @@ Outcome check_clip(const Clip& clip, const Skeleton& skel, float unit_m, float e
   EXPECT_LE(e->p99_cm, e->max_cm);
   EXPECT_EQ(e->samples, c->sample_count());
   std::printf("[ ratio    ] %-10s %5u samples %7zu -> %6zu bytes  %5.1f:1  max %.5f cm  p99 %.5f cm  %.2f s  "
-              "(default %u, constant %u, animated %u tracks, kept %llu/%llu keys, %.1f bits)\n",
+              "(default %u, constant %u, animated %u tracks (%u with segment rates), kept %llu/%llu keys, %.1f bits)\n",
               clip.name.c_str(), c->sample_count(), out.raw, out.compressed, double(out.raw) / double(out.compressed),
               e->max_cm, e->p99_cm, out.seconds, out.stats.default_tracks, out.stats.constant_tracks,
-              out.stats.animated_tracks, (unsigned long long)out.stats.kept_keys,
+              out.stats.animated_tracks, out.stats.segment_rate_tracks, (unsigned long long)out.stats.kept_keys,
               (unsigned long long)out.stats.grid_keys, out.stats.mean_bits);
+  if (keep) *keep = std::move(*c);
   return out;
 }
 
@@ -76,9 +77,14 @@ constexpr bool kSlow = false;
 #endif
 
 TEST(Compress, PabWalkJogCrossarmsStayWithinBound) {
-  for (const char* f : {"fbx/pab/walk.fbx", "fbx/pab/jog.fbx", "fbx/pab/crossarms.fbx"}) {
-    ANIMA_REQUIRE_ASSET(p, f);
-    check_file(p, 0.01f, 10.0, 30.0f);
+  // Minimum ratios: above ACL 2.1's at the same bound here (walk 17.1, jog 15.5, crossarms 26.3).
+  const struct {
+    const char* file;
+    double min_ratio;
+  } files[] = {{"fbx/pab/walk.fbx", 17.1}, {"fbx/pab/jog.fbx", 20.0}, {"fbx/pab/crossarms.fbx", 32.0}};
+  for (const auto& f : files) {
+    ANIMA_REQUIRE_ASSET(p, f.file);
+    check_file(p, 0.01f, f.min_ratio, 30.0f);
   }
 }
 
@@ -103,13 +109,28 @@ TEST(Compress, CmuBvhStaysWithinBound) {
       cut(t.scale);
     }
   }
-  const Outcome o = check_clip(c, a->skeleton, a->unit_m, 0.01f);
-  EXPECT_GT(double(o.raw) / double(o.compressed), 4.0);
+  CompressedClip cc;
+  const Outcome o = check_clip(c, a->skeleton, a->unit_m, 0.01f, &cc);
+  // Random-access decoding of the long take (most tracks with per-segment bit rates there).
+  if (!cc.empty()) {
+    std::vector<Transform> out(a->skeleton.joint_count());
+    const int kPoses = kSlow ? 2000 : 200000;
+    std::uint32_t seed = 99;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < kPoses; ++i) {
+      seed = seed * 1664525u + 1013904223u;
+      (void)compress::sample(cc, a->skeleton, c.duration_s * float(seed >> 8) / float(1u << 24), out);
+    }
+    const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - t0).count() / kPoses;
+    std::printf("[ sampling ] 01_01 %zu-joint pose at a random time: %.0f ns\n", out.size(), ns);
+  }
+  // Whole take: above ACL 2.1's 13.6:1 (which it reaches at a max error of 0.018 cm).
+  EXPECT_GT(double(o.raw) / double(o.compressed), kSlow ? 4.0 : 15.0);
 }
 
 TEST(Compress, CesiumManStaysWithinBound) {
   ANIMA_REQUIRE_ASSET(p, "gltf/CesiumMan.gltf");
-  check_file(p, 1.0f, 4.0, 24.0f);
+  check_file(p, 1.0f, 7.8, 24.0f);
 }
 
 TEST(Compress, ProceduralWalkRunStayWithinBound) {
@@ -120,7 +141,7 @@ TEST(Compress, ProceduralWalkRunStayWithinBound) {
     auto cyc = procedural::make_locomotion_cycle(g, ho);
     ASSERT_TRUE(cyc.has_value());
     const Outcome o = check_clip(cyc->clip, skel, 1.0f, 0.01f);
-    EXPECT_GT(double(o.raw) / double(o.compressed), 3.0);
+    EXPECT_GT(double(o.raw) / double(o.compressed), 10.5);
   }
 }
 
@@ -418,27 +439,20 @@ TEST(Compress, SinglePoseAndTooLongClips) {
 namespace anima {
 namespace {
 
-TEST(CompressedBytes, FromBytesAcceptsItsOwnAndRejectsDamage) {
-  procedural::HumanoidOptions ho;
-  ho.mesh_detail = 1;
-  const Skeleton skel = procedural::make_humanoid_skeleton(ho);
-  auto cyc = procedural::make_locomotion_cycle(procedural::Gait::kWalk, ho);
-  ASSERT_TRUE(cyc.has_value());
-  auto c = compress::compress_clip(cyc->clip, skel);
-  ASSERT_TRUE(c.has_value()) << c.error().message();
-  const std::vector<std::uint8_t> bytes(c->bytes().begin(), c->bytes().end());
+// Every byte of the block flipped in turn: rejected, or accepted and then sampled without a
+// fault (a changed key code or range is still a valid clip). The sanitizer build checks reads.
+void check_damage(const CompressedClip& c, const Skeleton& skel, std::initializer_list<float> times) {
+  const std::vector<std::uint8_t> bytes(c.bytes().begin(), c.bytes().end());
   auto back = CompressedClip::from_bytes(bytes);
   ASSERT_TRUE(back.has_value()) << back.error().message();
   std::vector<Transform> a(skel.joint_count()), b(skel.joint_count());
-  for (float t : {0.0f, 0.31f, 0.77f}) {
-    ASSERT_TRUE(compress::sample(*c, skel, t, a).has_value());
+  for (float t : times) {
+    ASSERT_TRUE(compress::sample(c, skel, t, a).has_value());
     ASSERT_TRUE(compress::sample(*back, skel, t, b).has_value());
     for (std::size_t j = 0; j < a.size(); ++j) EXPECT_TRUE(a[j].rotation == b[j].rotation && a[j].translation == b[j].translation);
   }
   for (std::size_t len : {std::size_t(0), std::size_t(12), bytes.size() / 2, bytes.size() - 1})
     EXPECT_FALSE(CompressedClip::from_bytes(std::span(bytes.data(), len)).has_value()) << len;
-  // Every byte of the block flipped in turn: rejected, or accepted and then sampled without a
-  // fault (a changed key code or range is still a valid clip). The sanitizer build checks reads.
   std::size_t rejected = 0;
   for (std::size_t at = 0; at < bytes.size(); ++at) {
     std::vector<std::uint8_t> bad = bytes;
@@ -448,10 +462,44 @@ TEST(CompressedBytes, FromBytesAcceptsItsOwnAndRejectsDamage) {
       ++rejected;
       continue;
     }
-    for (float t : {0.0f, 0.5f, 1e6f}) (void)compress::sample(*r, skel, t, a);
+    for (float t : times) (void)compress::sample(*r, skel, t, a);
+    (void)compress::sample(*r, skel, 1e6f, a);
   }
   EXPECT_GT(rejected, 0u);
   std::printf("[ damage   ] %zu of %zu single-byte flips rejected\n", rejected, bytes.size());
+}
+
+TEST(CompressedBytes, FromBytesAcceptsItsOwnAndRejectsDamage) {
+  procedural::HumanoidOptions ho;
+  ho.mesh_detail = 1;
+  const Skeleton skel = procedural::make_humanoid_skeleton(ho);
+  auto cyc = procedural::make_locomotion_cycle(procedural::Gait::kWalk, ho);
+  ASSERT_TRUE(cyc.has_value());
+  auto c = compress::compress_clip(cyc->clip, skel);
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  check_damage(*c, skel, {0.0f, 0.31f, 0.77f});
+}
+
+TEST(CompressedBytes, PerSegmentRatesSurviveDamageChecks) {
+  // 6 s at 30 Hz: a loud first half and a quiet second one, so that tracks pick their bit rate
+  // per segment (and a few keys go, so bitsets and word offsets are exercised together).
+  Toy t = toy();
+  t.clip.duration_s = 6.0f;
+  for (JointTrack& j : t.clip.joints) j = {};
+  for (int k = 0; k <= 180; ++k) {
+    const float time = float(k) / 30.0f;
+    const float amp = time < 3.0f ? 1.0f : 0.02f;
+    t.clip.joints[0].rotation.times.push_back(time);
+    t.clip.joints[0].rotation.values.push_back(
+        glm::angleAxis(amp * std::sin(time * 5.0f) + 0.3f * amp * std::sin(time * 23.0f), glm::normalize(vec3(1, 2, 3))));
+    t.clip.joints[1].translation.times.push_back(time);
+    t.clip.joints[1].translation.values.push_back(vec3(0.2f * amp * std::sin(time * 7.0f), 1.0f, 0.1f * amp * std::cos(time * 11.0f)));
+  }
+  auto c = compress::compress_clip(t.clip, t.skel);
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  EXPECT_GT(c->stats().segment_rate_tracks, 0u);
+  EXPECT_LE(compress::measure_error(t.clip, *c, t.skel)->max_cm, 0.01f);
+  check_damage(*c, t.skel, {0.0f, 1.01f, 2.13f, 3.5f, 5.99f});
 }
 
 }  // namespace

@@ -22,6 +22,9 @@
 //             of the dropped largest component plus three components), translations and scales
 //             per component; values range-reduced over the track and, where that is smaller,
 //             again per 16-frame segment (8-bit segment bounds inside the track range).
+//             Where that is smaller, the bit rate is chosen per 16-frame segment instead (one
+//             byte per segment, plus per 64 frames the bit offset of the first key, so a key is
+//             still found in constant time): quiet stretches of a long take use fewer bits.
 //             Between kept keys: lerp, rotations nlerp (shortest path).
 // Only joint tracks are compressed: morph-weight tracks are not part of a CompressedClip.
 // The builder picks per track the cheapest form it can verify against the bound, joint by joint
@@ -66,6 +69,7 @@ class CompressedClip {
     std::uint64_t kept_keys = 0;      // over all animated tracks
     std::uint64_t grid_keys = 0;      // animated tracks * sample_count
     float mean_bits = 0.0f;           // per component, over animated tracks
+    std::uint32_t segment_rate_tracks = 0;  // animated tracks with a bit rate per segment
   };
   Stats stats() const;
 
