@@ -1,6 +1,7 @@
 // Writes seed corpora for the fuzz targets:
 //   fuzz_seed_corpus ANIMA_DIR GLTF_DIR [ASSET_FILE ...]
-// ANIMA_DIR gets a small synthetic asset and every loadable ASSET_FILE as .anima; GLTF_DIR gets
+// ANIMA_DIR gets a small synthetic asset (also as a version 2 file with clip events and
+// compressed / packed blocks) and every loadable ASSET_FILE as .anima; GLTF_DIR gets
 // each ASSET_FILE that parse_gltf reads from memory alone (.glb, .gltf with embedded buffers)
 // and, when the glTF exporter works, a .glb export of every loaded asset.
 
@@ -67,6 +68,16 @@ int main(int argc, char** argv) {
   std::filesystem::create_directories(gltf_dir);
   int written = 0;
   if (write(anima_dir / "synthetic.anima", anima::io::serialize_anima(synthetic()))) ++written;
+  {
+    // A version 2 seed: clip events plus a compressed and a packed block of the same clip.
+    anima::Asset a = synthetic();
+    a.clips[0].events = {{0.0f, "start", ""}, {0.5f, "step", "{\"foot\":\"left\"}"}};
+    std::vector<anima::CompressedClip> compressed;
+    std::vector<anima::PackedClip> packed;
+    if (auto c = anima::compress::compress_clip(a.clips[0], a.skeleton)) compressed.push_back(std::move(c).value());
+    if (auto p = anima::compress::pack_clip(a.clips[0], a.skeleton)) packed.push_back(std::move(p).value());
+    if (write(anima_dir / "synthetic_v2.anima", anima::io::serialize_anima(a, compressed, packed))) ++written;
+  }
   for (int i = 3; i < argc; ++i) {
     const std::filesystem::path in = argv[i];
     const std::string stem = std::to_string(i - 2) + "_" + in.stem().string();

@@ -43,7 +43,9 @@ using u32 = std::uint32_t;
 using u64 = std::uint64_t;
 
 constexpr u8 kMagic[8] = {'A', 'N', 'I', 'M', 'A', 0, '\r', '\n'};
-constexpr u32 kVersion = 1;
+// Version 2 adds clip events and compressed / packed clip blocks. The writer still writes
+// version 1 when a file has none of them, so such files stay readable by version 1 readers.
+constexpr u32 kVersion = 2;
 // Header flag 1: bytes [36, 40) hold f32 unit_m (metres per file unit); without it the unit is 1 m.
 constexpr u32 kFlagUnit = 1;
 constexpr std::size_t kUnitOffset = 36;
@@ -65,8 +67,15 @@ enum Section : u32 {
   kMorphTracks,
   kMaterials,
   kImages,
-  kSectionCount
+  kClipEvents,      // version 2
+  kCompressedClip,  // version 2; one section per block, any number of them
+  kPackedClip,      // version 2; likewise
+  kTypeCount
 };
+// The sections that appear exactly once: types 1..11 in version 1, 1..12 in version 2.
+constexpr std::size_t kFixedV1 = kClipEvents;
+constexpr std::size_t kFixedV2 = kCompressedClip;
+constexpr bool is_block(std::size_t s) { return s == kCompressedClip || s == kPackedClip; }
 
 struct SectionInfo {
   const char* name;
@@ -74,7 +83,7 @@ struct SectionInfo {
 };
 
 // Index = Section; the type stored in the file is index + 1.
-constexpr std::array<SectionInfo, kSectionCount> kSectionInfo = {{
+constexpr std::array<SectionInfo, kTypeCount> kSectionInfo = {{
     {"strings", 1},
     {"data", 1},
     {"joints", 56},
@@ -86,6 +95,9 @@ constexpr std::array<SectionInfo, kSectionCount> kSectionInfo = {{
     {"morph_tracks", 48},
     {"materials", 64},
     {"images", 32},
+    {"clip_events", 24},
+    {"compressed_clip", 1},
+    {"packed_clip", 1},
 }};
 
 constexpr u64 align_up(u64 x) { return (x + (kAlign - 1)) & ~static_cast<u64>(kAlign - 1); }
@@ -95,8 +107,8 @@ constexpr u64 align_up(u64 x) { return (x + (kAlign - 1)) & ~static_cast<u64>(kA
 
 class Writer {
  public:
-  std::array<std::vector<u8>, kSectionCount> sections;
-  std::array<u32, kSectionCount> counts{};
+  std::array<std::vector<u8>, kFixedV2> sections;
+  std::array<u32, kFixedV2> counts{};
 
   template <class T>
   static void put(std::vector<u8>& out, T value) {
@@ -157,10 +169,12 @@ class Writer {
 // Reading
 
 struct SectionView {
+  Section type = kStrings;
   u64 offset = 0;
   u64 size = 0;
   u64 count = 0;
   std::size_t entry = 0;  // index in the section table
+  std::size_t index = 0;  // among the sections of its type (blocks only)
   bool present = false;
 };
 
@@ -193,8 +207,48 @@ class Parser {
  public:
   Parser(std::span<const u8> bytes, std::string name) : bytes_(bytes), name_(std::move(name)) {}
 
+  // The asset only: compressed and packed blocks are CRC-checked with every other section but
+  // not decoded.
   Result<Asset> run() {
     ANIMA_CHECK(read_header_and_table());
+    return read_asset();
+  }
+
+  // The asset and every block, each checked by its class's from_bytes.
+  Result<AnimaFile> run_file() {
+    ANIMA_CHECK(read_header_and_table());
+    AnimaFile file;
+    ANIMA_TRY(file.asset, read_asset());
+    const std::size_t joints = file.asset.skeleton.joint_count();
+    for (const SectionView& s : blocks_[0]) {
+      auto c = CompressedClip::from_bytes(bytes_.subspan(s.offset, s.size));
+      if (!c) return block_error(s, c.error());
+      if (c->joint_count() != joints)
+        return fail_in(s, s.offset, "compressed clip '" + std::string(c->name()) + "' has " +
+                                        std::to_string(c->joint_count()) + " joints, the skeleton has " +
+                                        std::to_string(joints));
+      file.compressed.push_back(std::move(c).value());
+    }
+    for (const SectionView& s : blocks_[1]) {
+      auto p = PackedClip::from_bytes(bytes_.subspan(s.offset, s.size));
+      if (!p) return block_error(s, p.error());
+      if (p->joint_count() != joints)
+        return fail_in(s, s.offset, "packed clip '" + std::string(p->name()) + "' has " +
+                                        std::to_string(p->joint_count()) + " joints, the skeleton has " +
+                                        std::to_string(joints));
+      file.packed.push_back(std::move(p).value());
+    }
+    return file;
+  }
+
+ private:
+  std::span<const u8> bytes_;
+  std::string name_;
+  std::array<SectionView, kFixedV2> sec_{};        // clip_events stays absent (empty) in version 1
+  std::array<std::vector<SectionView>, 2> blocks_;  // compressed, packed: in table order
+  float unit_m_ = 1.0f;
+
+  Result<Asset> read_asset() const {
     Asset asset;
     asset.source = name_;
     asset.unit_m = unit_m_;
@@ -203,21 +257,31 @@ class Parser {
     ANIMA_CHECK(read_materials(asset));
     ANIMA_CHECK(read_meshes(asset));
     ANIMA_CHECK(read_clips(asset));
+    ANIMA_CHECK(read_events(asset));
     if (auto s = asset.validate(); !s) return s.error().in_file(name_);
     return asset;
   }
-
- private:
-  std::span<const u8> bytes_;
-  std::string name_;
-  std::array<SectionView, kSectionCount> sec_{};
-  float unit_m_ = 1.0f;
 
   Error fail(std::string where, std::string what) const {
     return make_error(std::move(what), std::move(where), name_);
   }
   Error fail_at(Section s, u64 byte, std::string what) const {
     return fail(std::string("section '") + kSectionInfo[s].name + "' byte " + std::to_string(byte), std::move(what));
+  }
+  static std::string section_name(const SectionView& s) {
+    std::string n = std::string("section '") + kSectionInfo[s.type].name + "'";
+    if (is_block(s.type)) n += " #" + std::to_string(s.index);
+    return n;
+  }
+  Error fail_in(const SectionView& s, u64 byte, std::string what) const {
+    return fail(section_name(s) + " byte " + std::to_string(byte), std::move(what));
+  }
+  // from_bytes says what is wrong inside the block; we add the file and where the block is.
+  Error block_error(const SectionView& s, const Error& e) const {
+    Error out = e;
+    out.file = name_;
+    out.where = section_name(s) + " byte " + std::to_string(s.offset) + (e.where.empty() ? "" : ", " + e.where);
+    return out;
   }
 
   u32 header_u32(std::size_t at) const {
@@ -250,11 +314,17 @@ class Parser {
       return fail("byte 12", "the file is big-endian; .anima files are little-endian");
     if (marker != kEndianMarker) return fail("byte 12", "bad endianness marker (corrupt header)");
 
+    // Version 1: exactly the 11 fixed sections. Version 2: the 12 fixed ones plus any number of
+    // compressed / packed clip blocks (bounded below by the file's size).
     const u32 section_count = header_u32(16);
-    if (section_count != kSectionCount)
+    const std::size_t fixed = version == 1 ? kFixedV1 : kFixedV2;
+    if (version == 1 && section_count != kFixedV1)
       return fail("byte 16", "header lists " + std::to_string(section_count) + " sections, version 1 files have " +
-                                 std::to_string(kSectionCount));
-    const u64 table_end = kHeaderSize + u64{kSectionCount} * kEntrySize;
+                                 std::to_string(kFixedV1));
+    if (version >= 2 && section_count < kFixedV2)
+      return fail("byte 16", "header lists " + std::to_string(section_count) + " sections, version 2 files have " +
+                                 "at least " + std::to_string(kFixedV2));
+    const u64 table_end = kHeaderSize + u64{section_count} * kEntrySize;  // no overflow: u32 x 32
     const u64 file_size = header_u64(24);
     if (file_size != n) {
       if (file_size > n)
@@ -265,7 +335,8 @@ class Parser {
     }
     if (n < table_end)
       return fail("section table", "file is " + std::to_string(n) + " bytes, too short for its section table (" +
-                                       std::to_string(table_end) + " bytes)");
+                                       std::to_string(section_count) + " entries, " + std::to_string(table_end) +
+                                       " bytes)");
     // Header CRC: bytes [0, 32) and [36, table_end), i.e. header and table without the CRC field.
     const u32 stored_crc = header_u32(kHeaderCrcOffset);
     u32 crc = crc32(bytes_.subspan(0, kHeaderCrcOffset));
@@ -274,7 +345,7 @@ class Parser {
       return fail("byte 32", "header/section table CRC mismatch (corrupt file)");
     const u32 flags = header_u32(20);
     if ((flags & ~kFlagUnit) != 0)
-      return fail("byte 20", "unknown flags " + std::to_string(flags & ~kFlagUnit) + " (version 1 defines only " +
+      return fail("byte 20", "unknown flags " + std::to_string(flags & ~kFlagUnit) + " (versions 1 and 2 define only " +
                                  std::to_string(kFlagUnit) + ": unit)");
     std::size_t reserved_from = kUnitOffset;
     if (flags & kFlagUnit) {
@@ -288,16 +359,22 @@ class Parser {
     for (std::size_t b = reserved_from; b < kHeaderSize; ++b)
       if (bytes_[b] != 0) return fail("byte " + std::to_string(b), "reserved header byte is not zero");
 
-    std::array<std::size_t, kSectionCount> order{};
-    for (std::size_t i = 0; i < kSectionCount; ++i) {
+    // Every section, in table order; the table is backed by the file, so this allocation is too.
+    std::vector<SectionView> all;
+    all.reserve(section_count);
+    const u32 known_types = version == 1 ? static_cast<u32>(kFixedV1) : static_cast<u32>(kTypeCount);
+    for (std::size_t i = 0; i < section_count; ++i) {
       const std::size_t e = kHeaderSize + i * kEntrySize;
       const std::string where = "section table entry " + std::to_string(i) + " (byte " + std::to_string(e) + ")";
       const u32 type = header_u32(e);
-      if (type == 0 || type > kSectionCount)
-        return fail(where, "unknown section type " + std::to_string(type));
-      SectionView& s = sec_[type - 1];
-      const char* sname = kSectionInfo[type - 1].name;
-      if (s.present) return fail(where, std::string("section '") + sname + "' appears twice");
+      if (type == 0 || type > known_types)
+        return fail(where, "unknown section type " + std::to_string(type) +
+                               (type > known_types && type <= kTypeCount ? " in a version 1 file" : ""));
+      SectionView s;
+      s.type = static_cast<Section>(type - 1);
+      const char* sname = kSectionInfo[s.type].name;
+      if (!is_block(s.type) && sec_[s.type].present)
+        return fail(where, std::string("section '") + sname + "' appears twice");
       s.present = true;
       s.entry = i;
       s.count = header_u32(e + 4);
@@ -311,16 +388,27 @@ class Parser {
         return fail(where, std::string("section '") + sname + "' (offset " + std::to_string(s.offset) + ", " +
                                std::to_string(s.size) + " bytes) lies outside the file's payload (bytes " +
                                std::to_string(table_end) + ".." + std::to_string(n) + ")");
-      const std::size_t rec = kSectionInfo[type - 1].record_size;
+      const std::size_t rec = kSectionInfo[s.type].record_size;
       if (s.size % rec != 0 || s.size / rec != s.count)
         return fail(where, std::string("section '") + sname + "' has " + std::to_string(s.size) + " bytes for " +
                                std::to_string(s.count) + " records of " + std::to_string(rec) + " bytes");
-      order[i] = type - 1;
+      if (is_block(s.type)) {
+        auto& list = blocks_[s.type == kCompressedClip ? 0 : 1];
+        s.index = list.size();
+        list.push_back(s);
+      } else {
+        sec_[s.type] = s;
+      }
+      all.push_back(s);
     }
+    for (std::size_t t = 0; t < fixed; ++t)
+      if (!sec_[t].present)
+        return fail("section table", std::string("section '") + kSectionInfo[t].name + "' is missing");
     // Sections may come in any order but must not overlap; every byte between them is padding
     // and must be zero (padding lies outside the section CRCs, so this is what protects it).
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return std::pair(sec_[a].offset, sec_[a].size) < std::pair(sec_[b].offset, sec_[b].size);
+    std::vector<SectionView> order = all;
+    std::sort(order.begin(), order.end(), [](const SectionView& a, const SectionView& b) {
+      return std::pair(a.offset, a.size) < std::pair(b.offset, b.size);
     });
     u64 cursor = table_end;
     auto check_zero = [&](u64 from, u64 to) -> Status {
@@ -328,20 +416,18 @@ class Parser {
         if (bytes_[b] != 0) return fail("byte " + std::to_string(b), "padding byte between sections is not zero");
       return ok();
     };
-    for (std::size_t s : order) {
-      if (sec_[s].offset < cursor)
-        return fail(std::string("section '") + kSectionInfo[s].name + "' byte " + std::to_string(sec_[s].offset),
+    for (const SectionView& s : order) {
+      if (s.offset < cursor)
+        return fail(section_name(s) + " byte " + std::to_string(s.offset),
                     "section overlaps the one before it (ends at byte " + std::to_string(cursor) + ")");
-      ANIMA_CHECK(check_zero(cursor, sec_[s].offset));
-      cursor = sec_[s].offset + sec_[s].size;
+      ANIMA_CHECK(check_zero(cursor, s.offset));
+      cursor = s.offset + s.size;
     }
     ANIMA_CHECK(check_zero(cursor, n));
-    for (std::size_t i = 0; i < kSectionCount; ++i) {
-      const SectionView& s = sec_[i];
+    for (const SectionView& s : all) {
       const u32 stored = header_u32(kHeaderSize + s.entry * kEntrySize + 24);
       if (crc32(bytes_.subspan(s.offset, s.size)) != stored)
-        return fail_at(static_cast<Section>(i), s.offset,
-                       "CRC mismatch over " + std::to_string(s.size) + " bytes (corrupt file)");
+        return fail_in(s, s.offset, "CRC mismatch over " + std::to_string(s.size) + " bytes (corrupt file)");
     }
     return ok();
   }
@@ -594,11 +680,53 @@ class Parser {
     ANIMA_CHECK(check_all_used(kClips, kJointTracks, next_track));
     return check_all_used(kClips, kMorphTracks, next_morph);
   }
+
+  // Events are stored clip by clip (clip indices never decrease), each clip's sorted by time.
+  // The time check allows what Clip::validate allows, so every valid asset saves and loads.
+  Status read_events(Asset& asset) const {
+    u64 previous_clip = 0;
+    for (u64 i = 0; i < sec_[kClipEvents].count; ++i) {
+      RecordReader r(bytes_, record_offset(kClipEvents, i));
+      const u64 clip_at = r.at();
+      const u64 clip = r.u32_();
+      if (clip >= asset.clips.size())
+        return fail_at(kClipEvents, clip_at, "event " + std::to_string(i) + " belongs to clip " + std::to_string(clip) +
+                                                 ", the file has " + std::to_string(asset.clips.size()) + " clips");
+      if (clip < previous_clip)
+        return fail_at(kClipEvents, clip_at, "event " + std::to_string(i) + " of clip " + std::to_string(clip) +
+                                                 " comes after clip " + std::to_string(previous_clip) +
+                                                 "'s (events must be grouped clip by clip, in clip order)");
+      previous_clip = clip;
+      Clip& c = asset.clips[clip];
+      ClipEvent ev;
+      const u64 time_at = r.at();
+      ev.time_s = r.f32();
+      const u64 name_at = r.at();
+      ANIMA_TRY(ev.name, read_string(r, kClipEvents));
+      ANIMA_TRY(ev.payload, read_string(r, kClipEvents));
+      const std::string which = "event " + std::to_string(c.events.size()) + " of clip '" + c.name + "'";
+      if (ev.name.empty()) return fail_at(kClipEvents, name_at, which + " has an empty name");
+      if (!std::isfinite(ev.time_s) || ev.time_s < 0.0f || ev.time_s > c.duration_s * (1.0f + 1e-6f) + 1e-6f)
+        return fail_at(kClipEvents, time_at, which + " ('" + ev.name + "') at " + std::to_string(ev.time_s) +
+                                                 " s lies outside the clip [0, " + std::to_string(c.duration_s) +
+                                                 "] s");
+      if (!c.events.empty() && ev.time_s < c.events.back().time_s)
+        return fail_at(kClipEvents, time_at, which + " ('" + ev.name + "') at " + std::to_string(ev.time_s) +
+                                                 " s comes before the previous event at " +
+                                                 std::to_string(c.events.back().time_s) + " s (not sorted by time)");
+      c.events.push_back(std::move(ev));
+    }
+    return ok();
+  }
 };
 
 }  // namespace
 
-std::vector<std::uint8_t> serialize_anima(const Asset& asset) {
+namespace {
+
+// One writer for both APIs: version 1 when the file needs nothing version 2 added.
+std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> compressed,
+                          std::span<const PackedClip> packed) {
   Writer w;
   using W = Writer;
   const Skeleton& sk = asset.skeleton;
@@ -699,26 +827,63 @@ std::vector<std::uint8_t> serialize_anima(const Asset& asset) {
       w.add(kMorphTracks, tr);
     }
   }
-  w.counts[kStrings] = static_cast<u32>(w.sections[kStrings].size());
+  // Events after everything else that uses strings: records of older sections keep their
+  // string offsets, so a version 1 asset with events added differs only in the new parts.
+  bool has_events = false;
+  for (std::size_t ci = 0; ci < asset.clips.size(); ++ci)
+    for (const ClipEvent& ev : asset.clips[ci].events) {
+      std::vector<u8> rec;
+      W::put_u32(rec, static_cast<u32>(ci));
+      W::put_f32(rec, ev.time_s);
+      w.put_string(rec, ev.name);
+      w.put_string(rec, ev.payload);
+      w.add(kClipEvents, rec);
+      has_events = true;
+    }
+  w.counts[kStrings] = static_cast<u32>(std::min<u64>(w.sections[kStrings].size(), 0xFFFFFFFFu));
   w.counts[kData] = static_cast<u32>(std::min<u64>(w.data_size, 0xFFFFFFFFu));
 
-  // Layout: header, table, then the sections in Section order, each 16-byte aligned.
-  const u64 table_end = kHeaderSize + u64{kSectionCount} * kEntrySize;
-  std::array<u64, kSectionCount> offsets{};
+  const bool v2 = has_events || !compressed.empty() || !packed.empty();
+  const std::size_t fixed = v2 ? kFixedV2 : kFixedV1;
+
+  // The table in writing order: fixed sections in type order, then the compressed blocks, then
+  // the packed ones; the payload follows the table in the same order, each 16-byte aligned.
+  struct Out {
+    u32 type;
+    const u8* bytes;  // null for the data section (written from the chunks)
+    u64 size;
+    u32 count;
+  };
+  std::vector<Out> table;
+  for (std::size_t s = 0; s < fixed; ++s) {
+    if (s == kData)
+      table.push_back({u32(s + 1), nullptr, w.data_size, w.counts[s]});
+    else
+      table.push_back({u32(s + 1), w.sections[s].data(), w.sections[s].size(), w.counts[s]});
+  }
+  // A block's count is its byte count; one over 4 GiB would overflow it and be refused on
+  // reading (count == size), never misread.
+  auto block_count = [](std::size_t size) { return static_cast<u32>(std::min<u64>(size, 0xFFFFFFFFu)); };
+  for (const CompressedClip& c : compressed)
+    table.push_back({u32(kCompressedClip + 1), c.bytes().data(), c.size_bytes(), block_count(c.size_bytes())});
+  for (const PackedClip& p : packed)
+    table.push_back({u32(kPackedClip + 1), p.bytes().data(), p.size_bytes(), block_count(p.size_bytes())});
+
+  const u64 table_end = kHeaderSize + u64{table.size()} * kEntrySize;
+  std::vector<u64> offsets(table.size());
   u64 end = table_end;
-  auto section_size = [&](std::size_t s) -> u64 { return s == kData ? w.data_size : w.sections[s].size(); };
-  for (std::size_t s = 0; s < kSectionCount; ++s) {
-    offsets[s] = align_up(end);
-    end = offsets[s] + section_size(s);
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    offsets[i] = align_up(end);
+    end = offsets[i] + table[i].size;
   }
   const u64 file_size = align_up(end);
   std::vector<u8> out(file_size, 0);
   std::memcpy(out.data(), kMagic, sizeof kMagic);
   auto put32 = [&](std::size_t at, u32 v) { std::memcpy(out.data() + at, &v, 4); };
   auto put64 = [&](std::size_t at, u64 v) { std::memcpy(out.data() + at, &v, 8); };
-  put32(8, kVersion);
+  put32(8, v2 ? 2u : 1u);
   put32(12, kEndianMarker);
-  put32(16, kSectionCount);
+  put32(16, static_cast<u32>(table.size()));
   // Metres are the default: such files keep flags 0 and stay byte-identical to older writers'.
   if (asset.unit_m != 1.0f) {
     put32(20, kFlagUnit);
@@ -727,20 +892,21 @@ std::vector<std::uint8_t> serialize_anima(const Asset& asset) {
     put32(20, 0);
   }
   put64(24, file_size);
-  for (std::size_t s = 0; s < kSectionCount; ++s) {
-    const std::size_t e = kHeaderSize + s * kEntrySize;
-    if (s == kData) {
-      for (const Writer::Chunk& c : w.data_chunks) std::memcpy(out.data() + offsets[s] + c.offset, c.bytes, c.size);
-    } else if (!w.sections[s].empty()) {
-      std::memcpy(out.data() + offsets[s], w.sections[s].data(), w.sections[s].size());
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const Out& t = table[i];
+    const std::size_t e = kHeaderSize + i * kEntrySize;
+    if (t.type == kData + 1) {
+      for (const Writer::Chunk& c : w.data_chunks) std::memcpy(out.data() + offsets[i] + c.offset, c.bytes, c.size);
+    } else if (t.size > 0) {
+      std::memcpy(out.data() + offsets[i], t.bytes, t.size);
     }
-    put32(e, static_cast<u32>(s + 1));
     // A data or string section over 4 GiB would overflow the u32 count; the reader checks
     // count == size, so such a file is refused, never misread.
-    put32(e + 4, s == kStrings ? static_cast<u32>(std::min<u64>(w.sections[s].size(), 0xFFFFFFFFu)) : w.counts[s]);
-    put64(e + 8, offsets[s]);
-    put64(e + 16, section_size(s));
-    put32(e + 24, crc32(std::span<const u8>(out).subspan(offsets[s], section_size(s))));
+    put32(e, t.type);
+    put32(e + 4, t.count);
+    put64(e + 8, offsets[i]);
+    put64(e + 16, t.size);
+    put32(e + 24, crc32(std::span<const u8>(out).subspan(offsets[i], t.size)));
   }
   const std::span<const u8> all(out);
   u32 crc = crc32(all.subspan(0, kHeaderCrcOffset));
@@ -749,12 +915,10 @@ std::vector<std::uint8_t> serialize_anima(const Asset& asset) {
   return out;
 }
 
-Result<Asset> parse_anima(std::span<const std::uint8_t> bytes, const std::string& name) {
-  return Parser(bytes, name).run();
-}
-
-Result<Asset> load_anima(const std::filesystem::path& path) {
-  // Mapped rather than read: the arrays are copied once, from the page cache into the asset.
+// Maps the file (falling back to a plain read) and hands the bytes to `parse`, so each array is
+// copied exactly once, from the page cache into the result.
+template <class R, class Parse>
+R parse_file(const std::filesystem::path& path, Parse parse) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) return make_error("is a directory, not a file", {}, path.string());
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
@@ -770,24 +934,90 @@ Result<Asset> load_anima(const std::filesystem::path& path) {
   const std::size_t size = static_cast<std::size_t>(st.st_size);
   if (size == 0) {
     ::close(fd);
-    return parse_anima({}, path.string());
+    return parse(std::span<const u8>{}, path.string());
   }
   void* map = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
   ::close(fd);
   if (map == MAP_FAILED) {
     // Some file systems cannot map: fall back to reading.
-    ANIMA_TRY(std::vector<std::uint8_t> bytes, read_file(path));
-    return parse_anima(bytes, path.string());
+    auto bytes = read_file(path);
+    if (!bytes) return bytes.error();
+    return parse(std::span<const u8>(*bytes), path.string());
   }
-  auto asset = parse_anima(std::span(static_cast<const std::uint8_t*>(map), size), path.string());
+  R result = parse(std::span(static_cast<const u8*>(map), size), path.string());
   ::munmap(map, size);
-  return asset;
+  return result;
+}
+
+// What save_anima checks beyond Asset::validate: blocks the reader would refuse.
+Status check_blocks(const Asset& asset, std::span<const CompressedClip> compressed,
+                    std::span<const PackedClip> packed) {
+  const std::size_t joints = asset.skeleton.joint_count();
+  for (std::size_t i = 0; i < compressed.size(); ++i) {
+    const std::string where = "compressed clip " + std::to_string(i);
+    if (compressed[i].empty()) return make_error("is empty (nothing was compressed into it)", where);
+    if (compressed[i].joint_count() != joints)
+      return make_error("'" + std::string(compressed[i].name()) + "' has " +
+                            std::to_string(compressed[i].joint_count()) + " joints, the skeleton has " +
+                            std::to_string(joints),
+                        where);
+  }
+  for (std::size_t i = 0; i < packed.size(); ++i) {
+    const std::string where = "packed clip " + std::to_string(i);
+    if (packed[i].empty()) return make_error("is empty (nothing was packed into it)", where);
+    if (packed[i].joint_count() != joints)
+      return make_error("'" + std::string(packed[i].name()) + "' has " + std::to_string(packed[i].joint_count()) +
+                            " joints, the skeleton has " + std::to_string(joints),
+                        where);
+  }
+  return ok();
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> serialize_anima(const Asset& asset) { return serialize(asset, {}, {}); }
+
+std::vector<std::uint8_t> serialize_anima(const Asset& asset, std::span<const CompressedClip> compressed,
+                                          std::span<const PackedClip> packed) {
+  return serialize(asset, compressed, packed);
+}
+
+std::vector<std::uint8_t> serialize_anima(const AnimaFile& file) {
+  return serialize(file.asset, file.compressed, file.packed);
+}
+
+Result<Asset> parse_anima(std::span<const std::uint8_t> bytes, const std::string& name) {
+  return Parser(bytes, name).run();
+}
+
+Result<AnimaFile> parse_anima_file(std::span<const std::uint8_t> bytes, const std::string& name) {
+  return Parser(bytes, name).run_file();
+}
+
+Result<Asset> load_anima(const std::filesystem::path& path) {
+  return parse_file<Result<Asset>>(path, [](std::span<const u8> b, const std::string& n) { return parse_anima(b, n); });
+}
+
+Result<AnimaFile> load_anima_file(const std::filesystem::path& path) {
+  return parse_file<Result<AnimaFile>>(
+      path, [](std::span<const u8> b, const std::string& n) { return parse_anima_file(b, n); });
 }
 
 Status save_anima(const Asset& asset, const std::filesystem::path& path) {
   // Refusing here beats writing a file that load_anima would then reject.
   if (auto s = asset.validate(); !s) return s.error().in_file(path.string());
   return write_file_atomic(path, serialize_anima(asset));
+}
+
+Status save_anima(const Asset& asset, std::span<const CompressedClip> compressed, std::span<const PackedClip> packed,
+                  const std::filesystem::path& path) {
+  if (auto s = asset.validate(); !s) return s.error().in_file(path.string());
+  if (auto s = check_blocks(asset, compressed, packed); !s) return s.error().in_file(path.string());
+  return write_file_atomic(path, serialize(asset, compressed, packed));
+}
+
+Status save_anima(const AnimaFile& file, const std::filesystem::path& path) {
+  return save_anima(file.asset, file.compressed, file.packed, path);
 }
 
 }  // namespace anima::io

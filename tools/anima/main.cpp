@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <map>
 
+#include "anima/core/file.h"
 #include "anima/io/io.h"
 #include "verbs.h"
 
@@ -27,6 +28,17 @@ Result<Asset> load_asset(const std::string& path) {
   for (const std::string& r : report.repairs) std::fprintf(stderr, "anima: %s: repaired: %s\n", path.c_str(), r.c_str());
   if (!asset) return asset.error().in_file(path);
   return asset;
+}
+
+Result<io::AnimaFile> load_anima_file_or_asset(const std::string& path) {
+  if (extension_of(path) == ".anima") {
+    auto file = io::load_anima_file(path);
+    if (!file) return file.error().in_file(path);
+    return file;
+  }
+  io::AnimaFile file;
+  ANIMA_TRY(file.asset, load_asset(path));
+  return file;
 }
 
 Result<int> select_clip(const Asset& asset, const std::string& selector) {

@@ -1,4 +1,5 @@
-// anima info FILE [--json]: what a file holds, in anima's data model.
+// anima info FILE [--json]: what a file holds, in anima's data model (for .anima files also the
+// compressed and packed clips stored beside the asset).
 #include <cstdio>
 #include <iostream>
 
@@ -25,8 +26,31 @@ KeyCounts count_keys(const Clip& c) {
   return k;
 }
 
-nlohmann::json to_json(const Asset& a) {
+// What info says about a compressed or packed clip: the same fields for both.
+template <class C>
+nlohmann::json block_json(const C& c) {
+  return {{"name", std::string(c.name())},
+          {"duration_s", c.duration_s()},
+          {"samples", c.sample_count()},
+          {"sample_rate_hz", c.sample_rate_hz()},
+          {"joints", c.joint_count()},
+          {"bytes", c.size_bytes()}};
+}
+
+template <class C>
+void print_blocks(const char* kind, const std::vector<C>& blocks) {
+  std::printf("%s clips: %zu\n", kind, blocks.size());
+  for (std::size_t i = 0; i < blocks.size(); ++i) {
+    const C& c = blocks[i];
+    std::printf("  %zu '%s': %.4f s, %u samples at %.2f Hz, %u joints, %zu bytes\n", i,
+                std::string(c.name()).c_str(), c.duration_s(), c.sample_count(), c.sample_rate_hz(), c.joint_count(),
+                c.size_bytes());
+  }
+}
+
+nlohmann::json to_json(const io::AnimaFile& file) {
   using nlohmann::json;
+  const Asset& a = file.asset;
   json j;
   j["file"] = a.source;
   json joints = json::array();
@@ -57,9 +81,15 @@ nlohmann::json to_json(const Asset& a) {
                      {"animated_joints", k.animated_joints},
                      {"keys", {{"translation", k.translation}, {"rotation", k.rotation}, {"scale", k.scale},
                                {"morph_weights", k.morph}}},
-                     {"morph_weight_tracks", c.morph_weights.size()}});
+                     {"morph_weight_tracks", c.morph_weights.size()},
+                     {"events", c.events.size()}});
   }
   j["clips"] = clips;
+  json compressed = json::array(), packed = json::array();
+  for (const CompressedClip& c : file.compressed) compressed.push_back(block_json(c));
+  for (const PackedClip& p : file.packed) packed.push_back(block_json(p));
+  j["compressed_clips"] = compressed;
+  j["packed_clips"] = packed;
   json materials = json::array();
   for (const Material& m : a.materials)
     materials.push_back({{"name", m.name},
@@ -76,7 +106,8 @@ nlohmann::json to_json(const Asset& a) {
   return j;
 }
 
-void print_text(const Asset& a) {
+void print_text(const io::AnimaFile& file) {
+  const Asset& a = file.asset;
   std::printf("file: %s\n", a.source.c_str());
   std::printf("skeleton: %zu joints, depth %zu\n", a.skeleton.joint_count(), a.skeleton.depth());
   for (std::size_t i = 0; i < a.skeleton.joint_count(); ++i) {
@@ -96,9 +127,12 @@ void print_text(const Asset& a) {
   for (std::size_t i = 0; i < a.clips.size(); ++i) {
     const Clip& c = a.clips[i];
     const KeyCounts k = count_keys(c);
-    std::printf("  %zu '%s': %.4f s, %zu animated joints, keys T %zu R %zu S %zu, morph weight keys %zu\n", i,
-                c.name.c_str(), c.duration_s, k.animated_joints, k.translation, k.rotation, k.scale, k.morph);
+    std::printf("  %zu '%s': %.4f s, %zu animated joints, keys T %zu R %zu S %zu, morph weight keys %zu%s\n", i,
+                c.name.c_str(), c.duration_s, k.animated_joints, k.translation, k.rotation, k.scale, k.morph,
+                c.events.empty() ? "" : (", " + std::to_string(c.events.size()) + " events").c_str());
   }
+  print_blocks("compressed", file.compressed);
+  print_blocks("packed", file.packed);
   std::printf("materials: %zu\n", a.materials.size());
   for (std::size_t i = 0; i < a.materials.size(); ++i) {
     const Material& m = a.materials[i];
@@ -118,17 +152,18 @@ void add_info_verb(CLI::App& app) {
     bool json = false;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* verb = app.add_subcommand("info", "Show skeleton, meshes, clips and materials of a file");
+  CLI::App* verb =
+      app.add_subcommand("info", "Show skeleton, meshes, clips (raw, compressed, packed) and materials of a file");
   verb->footer("Examples:\n  anima info CesiumMan.gltf\n  anima info walk.fbx --json | jq '.clips[0].duration_s'");
   verb->add_option("file", opt->file, "Asset file (.gltf .glb .x .bvh .fbx .dae .anima)")->required();
   verb->add_flag("--json", opt->json, "Print JSON instead of text");
   add_verb(app, verb, [opt]() -> int {
-    auto asset = load_asset(opt->file);
-    if (!asset) return report_error(asset.error());
+    auto file = load_anima_file_or_asset(opt->file);
+    if (!file) return report_error(file.error());
     if (opt->json)
-      std::cout << to_json(*asset).dump(2) << "\n";
+      std::cout << to_json(*file).dump(2) << "\n";
     else
-      print_text(*asset);
+      print_text(*file);
     return 0;
   });
 }

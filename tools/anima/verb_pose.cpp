@@ -1,42 +1,82 @@
-// anima pose FILE [--clip NAME|INDEX] --time T [--json]: world-space transform of every joint.
+// anima pose FILE [--clip NAME|INDEX] [--compressed|--packed] --time T [--json]: world-space
+// transform of every joint, from a raw clip or from a compressed / packed clip of an .anima file.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
 
+#include "anima/compress/compress.h"
+#include "anima/compress/packed.h"
 #include "verbs.h"
 
 namespace anima::tool {
+namespace {
+
+// A compressed or packed clip by name or index; empty means the first.
+template <class C>
+Result<std::size_t> select_block(const std::vector<C>& blocks, const std::string& selector, const char* kind,
+                                 const std::string& file) {
+  if (blocks.empty()) return make_error(std::string("has no ") + kind + " clips", {}, file);
+  if (selector.empty()) return std::size_t{0};
+  for (std::size_t i = 0; i < blocks.size(); ++i)
+    if (blocks[i].name() == selector || std::to_string(i) == selector) return i;
+  std::string names;
+  for (std::size_t i = 0; i < blocks.size(); ++i)
+    names += (i ? ", " : "") + std::to_string(i) + " '" + std::string(blocks[i].name()) + "'";
+  return make_error("no " + std::string(kind) + " clip '" + selector + "' (" + kind + " clips: " + names + ")", {},
+                    file);
+}
+
+}  // namespace
 
 void add_pose_verb(CLI::App& app) {
   struct Options {
     std::string file, clip;
     float time_s = 0.0f;
-    bool json = false, rest = false;
+    bool json = false, rest = false, compressed = false, packed = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* verb = app.add_subcommand("pose", "World-space transform of every joint at a time of a clip");
   verb->footer(
       "Transforms include every node transform above the skeleton. Rotation is a quaternion [x,y,z,w].\n"
       "Examples:\n  anima pose CesiumMan.gltf --time 0.5\n  anima pose 01_01.bvh --time 3 --json\n"
-      "  anima pose skeleton.fbx --rest --json");
+      "  anima pose skeleton.fbx --rest --json\n  anima pose cesium.anima --compressed --time 0.5 --json");
   verb->add_option("file", opt->file, "Asset file")->required();
   verb->add_option("--clip", opt->clip, "Clip name or index (default: the first clip)");
   auto* time = verb->add_option("--time", opt->time_s, "Time in seconds (clamped to the clip)");
   auto* rest = verb->add_flag("--rest", opt->rest, "Use the skeleton's rest pose instead of a clip");
   time->excludes(rest);
+  auto* comp = verb->add_flag("--compressed", opt->compressed, "Sample a compressed clip of an .anima file");
+  auto* pack = verb->add_flag("--packed", opt->packed, "Sample a packed clip of an .anima file");
+  comp->excludes(pack)->excludes(rest);
+  pack->excludes(rest);
   verb->add_flag("--json", opt->json, "Print JSON");
   add_verb(app, verb, [opt, time, rest]() -> int {
     if (!opt->rest && time->count() == 0)
       return report_error(make_error("pose needs --time T (or --rest)"));
     if (!std::isfinite(opt->time_s)) return report_error(make_error("--time must be a finite number"));
-    auto asset = load_asset(opt->file);
-    if (!asset) return report_error(asset.error());
+    auto file = load_anima_file_or_asset(opt->file);
+    if (!file) return report_error(file.error());
+    const Asset* asset = &file->asset;
     const Skeleton& skel = asset->skeleton;
     std::vector<Transform> local(skel.rest_pose().begin(), skel.rest_pose().end());
     std::string clip_name;
-    if (!opt->rest) {
+    if (opt->compressed) {
+      auto ci = select_block(file->compressed, opt->clip, "compressed", opt->file);
+      if (!ci) return report_error(ci.error());
+      const CompressedClip& c = file->compressed[*ci];
+      clip_name = std::string(c.name());
+      if (auto s = compress::sample(c, skel, opt->time_s, local); !s) return report_error(s.error().in_file(opt->file));
+    } else if (opt->packed) {
+      auto pi = select_block(file->packed, opt->clip, "packed", opt->file);
+      if (!pi) return report_error(pi.error());
+      const PackedClip& p = file->packed[*pi];
+      clip_name = std::string(p.name());
+      std::vector<runtime::SoaTransform> soa(runtime::soa_size(p.joint_count()));
+      if (auto s = compress::sample_packed(p, opt->time_s, soa); !s) return report_error(s.error().in_file(opt->file));
+      if (auto s = runtime::from_soa(soa, local); !s) return report_error(s.error().in_file(opt->file));
+    } else if (!opt->rest) {
       auto ci = select_clip(*asset, opt->clip);
       if (!ci) return report_error(ci.error());
       const Clip& clip = asset->clips[*ci];

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 
 #include "anima/core/result.h"
+#include "anima/io/io.h"
 #include "anima/skin/asset.h"
 
 namespace anima::tool {
@@ -23,6 +24,9 @@ int report_error(const Error& error);
 // Loads any supported file with io::load, printing each repair as "anima: FILE: repaired: ..."
 // on stderr.
 Result<Asset> load_asset(const std::string& path);
+
+// Same, plus the compressed and packed clips an .anima file holds (none for other formats).
+Result<io::AnimaFile> load_anima_file_or_asset(const std::string& path);
 
 // Picks a clip by name or index; an empty selector means clip 0. Errors list the clip names.
 Result<int> select_clip(const Asset& asset, const std::string& selector);

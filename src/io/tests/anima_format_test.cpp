@@ -18,6 +18,7 @@
 #include "anima/core/file.h"
 #include "anima/core/test_support.h"
 #include "anima/io/io.h"
+#include "anima/procedural/humanoid.h"
 
 // Largest single allocation since the last reset: lets a test prove that a forged count did not
 // make the reader allocate what the count asked for.
@@ -69,10 +70,18 @@ struct Entry {
   std::uint64_t offset, size;
 };
 
-Entry entry_of(const Bytes& b, std::uint32_t type) {
-  for (std::size_t i = 0; i < kSections; ++i) {
+// Entries in the table: 11 in version 1, 12 plus one per clip block in version 2 (the header's
+// count, trusted only as far as the bytes go).
+std::size_t section_count(const Bytes& b) {
+  if (b.size() < kHeaderSize) return 0;
+  const std::size_t listed = get<std::uint32_t>(b, 8) == 1 ? kSections : get<std::uint32_t>(b, 16);
+  return std::min<std::size_t>(listed, (b.size() - kHeaderSize) / kEntrySize);
+}
+
+Entry entry_of(const Bytes& b, std::uint32_t type, std::size_t nth = 0) {
+  for (std::size_t i = 0; i < section_count(b); ++i) {
     const std::size_t e = kHeaderSize + i * kEntrySize;
-    if (get<std::uint32_t>(b, e) == type)
+    if (get<std::uint32_t>(b, e) == type && nth-- == 0)
       return {e, type, get<std::uint32_t>(b, e + 4), get<std::uint64_t>(b, e + 8), get<std::uint64_t>(b, e + 16)};
   }
   ADD_FAILURE() << "no section of type " << type;
@@ -82,14 +91,17 @@ Entry entry_of(const Bytes& b, std::uint32_t type) {
 // Recomputes every section CRC and the header CRC, so that a deliberate corruption reaches the
 // structural checks behind the CRCs.
 void fix_crcs(Bytes& b) {
-  for (std::size_t i = 0; i < kSections; ++i) {
+  const std::size_t n = section_count(b);
+  for (std::size_t i = 0; i < n; ++i) {
     const std::size_t e = kHeaderSize + i * kEntrySize;
     const auto off = get<std::uint64_t>(b, e + 8), size = get<std::uint64_t>(b, e + 16);
     if (off <= b.size() && size <= b.size() - off)
       set<std::uint32_t>(b, e + 24, crc32(std::span(b).subspan(off, size)));
   }
+  const std::size_t table_end = kHeaderSize + n * kEntrySize;
+  if (b.size() < table_end || table_end < 36) return;
   std::uint32_t c = crc32(std::span(b).subspan(0, 32));
-  c = crc32(std::span(b).subspan(36, kTableEnd - 36), c);
+  c = crc32(std::span(b).subspan(36, table_end - 36), c);
   set<std::uint32_t>(b, 32, c);
 }
 
@@ -311,7 +323,8 @@ void expect_same_asset(const Asset& a, const Asset& b) {
 Result<Asset> parse(const Bytes& b) { return io::parse_anima(b, "test.anima"); }
 
 // The error must be about our file and say something.
-::testing::AssertionResult fails_cleanly(const Result<Asset>& r) {
+template <class T>
+::testing::AssertionResult fails_cleanly(const Result<T>& r) {
   if (r.has_value()) return ::testing::AssertionFailure() << "parse succeeded";
   if (r.error().file != "test.anima")
     return ::testing::AssertionFailure() << "error names file '" << r.error().file << "': " << r.error().message();
@@ -487,16 +500,22 @@ TEST(AnimaFormat, EveryTruncationFails) {
 
 TEST(AnimaFormat, NewerVersionIsNamed) {
   Bytes b = io::serialize_anima(make_rich_asset());
-  set<std::uint32_t>(b, 8, 2);
+  set<std::uint32_t>(b, 8, 3);
   auto r = parse(b);
   ASSERT_TRUE(fails_cleanly(r));
-  EXPECT_NE(r.error().what.find("written by a newer anima (version 2), this one reads 1"), std::string::npos)
+  EXPECT_NE(r.error().what.find("written by a newer anima (version 3), this one reads 2"), std::string::npos)
       << r.error().message();
   fix_crcs(b);  // same answer whether or not the header CRC matches
   r = parse(b);
-  EXPECT_NE(r.error().what.find("newer anima (version 2)"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().what.find("newer anima (version 3)"), std::string::npos) << r.error().message();
   set<std::uint32_t>(b, 8, 0);
   EXPECT_TRUE(fails_cleanly(parse(b)));
+  // A version 1 file relabelled as version 2 lacks the clip_events section: refused, not misread.
+  set<std::uint32_t>(b, 8, 2);
+  fix_crcs(b);
+  r = parse(b);
+  ASSERT_TRUE(fails_cleanly(r));
+  EXPECT_NE(r.error().what.find("at least 12"), std::string::npos) << r.error().message();
 }
 
 TEST(AnimaFormat, OtherHeaderDamageIsNamed) {
@@ -656,6 +675,435 @@ TEST(AnimaFormat, CesiumManRoundTrip) {
   EXPECT_GE(b->skeleton.joint_count(), 19u);
   ASSERT_FALSE(b->clips.empty());
   EXPECT_NEAR(b->clips[0].duration_s, 2.0f, 0.05f);
+}
+
+
+// ---------------------------------------------------------------------------------------------
+// Version 2: clip events, compressed and packed clip blocks.
+
+enum Type2 : std::uint32_t { kClipEvents = 12, kCompressedClip = 13, kPackedClip = 14 };
+constexpr std::size_t kEventSize = 24;
+
+void add_events(Asset& a) {
+  a.clips[0].events = {{0.0f, "start", ""},
+                       {0.5f, "footstep", "{\"foot\": \"left\"}"},
+                       {0.5f, "sound", std::string("bin\0ary \xc3\xa9", 11)},  // a tie, a NUL, UTF-8
+                       {2.0f, "end", "last"}};  // exactly at the duration
+  a.clips[1].events = {{0.25f, "wave", "hi"}};
+  ASSERT_TRUE(a.validate().has_value()) << a.validate().error().message();
+}
+
+void expect_same_events(const Asset& a, const Asset& b) {
+  ASSERT_EQ(a.clips.size(), b.clips.size());
+  for (std::size_t c = 0; c < a.clips.size(); ++c) {
+    ASSERT_EQ(a.clips[c].events.size(), b.clips[c].events.size()) << "clip " << c;
+    for (std::size_t e = 0; e < a.clips[c].events.size(); ++e) {
+      const ClipEvent &x = a.clips[c].events[e], &y = b.clips[c].events[e];
+      EXPECT_TRUE(same_bits(x.time_s, y.time_s, "event time")) << "clip " << c << " event " << e;
+      EXPECT_EQ(x.name, y.name) << "clip " << c << " event " << e;
+      EXPECT_EQ(x.payload, y.payload) << "clip " << c << " event " << e;
+    }
+  }
+}
+
+Asset rich_with_events() {
+  Asset a = make_rich_asset();
+  add_events(a);
+  return a;
+}
+
+TEST(AnimaEvents, RoundTripIsExactAndWritesVersion2) {
+  const Asset a = rich_with_events();
+  const Bytes bytes = io::serialize_anima(a);
+  EXPECT_EQ(get<std::uint32_t>(bytes, 8), 2u);
+  EXPECT_EQ(get<std::uint32_t>(bytes, 16), 12u);
+  auto b = parse(bytes);
+  ASSERT_TRUE(b.has_value()) << b.error().message();
+  expect_same_asset(a, *b);
+  expect_same_events(a, *b);
+  EXPECT_EQ(b->clips[0].events[2].payload.size(), 11u);
+  EXPECT_EQ(io::serialize_anima(*b), bytes);
+
+  // The record layout of docs/FORMAT.md: u32 clip, f32 time, StrRef name, StrRef payload.
+  const Entry ev = entry_of(bytes, kClipEvents), strings = entry_of(bytes, kStrings);
+  ASSERT_EQ(ev.count, 5u);
+  EXPECT_EQ(ev.size, 5 * kEventSize);
+  EXPECT_EQ(ev.offset % 16, 0u);
+  const std::size_t r = ev.offset + kEventSize * 4;  // the wave clip's only event
+  EXPECT_EQ(get<std::uint32_t>(bytes, r), 1u);
+  EXPECT_EQ(get<float>(bytes, r + 4), 0.25f);
+  const auto off = get<std::uint32_t>(bytes, r + 8), len = get<std::uint32_t>(bytes, r + 12);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(bytes.data() + strings.offset + off), len), "wave");
+  EXPECT_EQ(get<std::uint32_t>(bytes, r + 20), 2u);  // payload "hi"
+
+  // Without events (and blocks) the writer keeps writing version 1, which this reader reads.
+  const Bytes v1 = io::serialize_anima(make_rich_asset());
+  EXPECT_EQ(get<std::uint32_t>(v1, 8), 1u);
+  EXPECT_EQ(get<std::uint32_t>(v1, 16), 11u);
+  auto old = io::parse_anima_file(v1, "test.anima");
+  ASSERT_TRUE(old.has_value()) << old.error().message();
+  EXPECT_TRUE(old->compressed.empty());
+  EXPECT_TRUE(old->packed.empty());
+  for (const Clip& c : old->asset.clips) EXPECT_TRUE(c.events.empty());
+  // Version 1 readers' view: a version 1 file may not carry a clip_events section.
+  Bytes forged = v1;
+  set<std::uint32_t>(forged, entry_of(forged, kImages).at, kClipEvents);
+  fix_crcs(forged);
+  auto r1 = parse(forged);
+  ASSERT_TRUE(fails_cleanly(r1));
+  EXPECT_NE(r1.error().what.find("version 1"), std::string::npos) << r1.error().message();
+}
+
+TEST(AnimaEvents, ProceduralAndRealClipsKeepTheirEvents) {
+  const auto dir = temp_dir();
+  procedural::HumanoidOptions o;
+  o.mesh_detail = 1;
+  auto human = procedural::make_humanoid(o);
+  ASSERT_TRUE(human.has_value()) << human.error().message();
+  Clip& walk = human->clips[0];
+  const float d = walk.duration_s;
+  walk.events = {{0.0f, "foot_l", "{\"side\":\"left\"}"}, {d * 0.5f, "foot_r", "{\"side\":\"right\"}"},
+                 {d, "loop", ""}};
+  human->clips[1].events = {{human->clips[1].duration_s * 0.25f, "breath", "sfx/breath_02"}};
+  const auto path = dir / "human.anima";
+  ASSERT_TRUE(io::save_anima(*human, path).has_value());
+  auto back = io::load_anima(path);
+  ASSERT_TRUE(back.has_value()) << back.error().message();
+  expect_same_asset(*human, *back);
+  expect_same_events(*human, *back);
+  ASSERT_EQ(back->clips[0].events.size(), 3u);
+  EXPECT_EQ(back->clips[0].events[1].name, "foot_r");
+  EXPECT_EQ(back->clips[0].events[1].time_s, d * 0.5f);
+
+  auto cesium_path = test::asset("gltf/CesiumMan.gltf");
+  if (cesium_path) {
+    auto cesium = io::load_gltf(*cesium_path);
+    ASSERT_TRUE(cesium.has_value()) << cesium.error().message();
+    cesium->clips[0].events = {{0.1f, "step", "left"}, {1.1f, "step", "right"}, {1.1f, "dust", ""}};
+    const auto cpath = dir / "cesium.anima";
+    ASSERT_TRUE(io::save_anima(*cesium, cpath).has_value());
+    auto c2 = io::load(cpath);
+    ASSERT_TRUE(c2.has_value()) << c2.error().message();
+    expect_same_asset(*cesium, *c2);
+    expect_same_events(*cesium, *c2);
+  }
+  std::filesystem::remove_all(dir);
+  if (!cesium_path) GTEST_SKIP() << "CesiumMan.gltf not found: only the procedural clips were checked";
+}
+
+class ForgedEvents : public ForgedAnima {
+ protected:
+  Bytes v2 = io::serialize_anima(rich_with_events());
+  Entry ev = entry_of(v2, kClipEvents);
+  std::size_t rec(std::size_t i) const { return ev.offset + i * kEventSize; }
+};
+
+TEST_F(ForgedEvents, BadEventsAreNamed) {
+  const auto where = [&](std::size_t byte) { return "section 'clip_events' byte " + std::to_string(byte); };
+  Bytes b = v2;
+  set<float>(b, rec(1) + 4, std::nanf(""));
+  expect_error(b, "outside the clip", where(rec(1) + 4));
+  b = v2;
+  set<float>(b, rec(3) + 4, 2.5f);  // past the walk clip's 2 s
+  expect_error(b, "outside the clip", where(rec(3) + 4));
+  b = v2;
+  set<float>(b, rec(0) + 4, -0.01f);
+  expect_error(b, "outside the clip", where(rec(0) + 4));
+  b = v2;
+  set<float>(b, rec(2) + 4, 0.25f);  // before the previous event at 0.5 s
+  expect_error(b, "not sorted", where(rec(2) + 4));
+  b = v2;
+  set<std::uint32_t>(b, rec(1) + 12, 0);  // empty name
+  expect_error(b, "empty name", where(rec(1) + 8));
+  b = v2;
+  set<std::uint32_t>(b, rec(4), 2);  // a third clip that does not exist
+  expect_error(b, "the file has 2 clips", where(rec(4)));
+  b = v2;
+  set<std::uint32_t>(b, rec(0), 1);  // clip 1's event before clip 0's
+  expect_error(b, "grouped clip by clip", where(rec(1)));
+  b = v2;
+  set<std::uint32_t>(b, rec(1) + 20, 0xFFFFFFF0u);  // payload length
+  expect_error(b, "outside the string table", where(rec(1) + 16));
+  b = v2;
+  set<std::uint32_t>(b, ev.at + 4, 0xFFFFFFFFu);  // forged record count
+  expect_error(b, "records of 24 bytes", "section table entry");
+  b = v2;
+  set<std::uint32_t>(b, ev.at, kJoints);  // the section missing (its type given twice)
+  expect_error(b, "twice", "section table entry");
+}
+
+TEST_F(ForgedEvents, EveryFlipAndTruncationFails) {
+  // Without recomputed CRCs every change to the new section is caught by its CRC.
+  for (std::size_t at = ev.offset; at < ev.offset + ev.size; ++at) {
+    Bytes b = v2;
+    b[at] ^= 0x10;
+    EXPECT_TRUE(fails_cleanly(parse(b))) << "flip at byte " << at;
+  }
+  for (std::size_t n = 0; n < v2.size(); n += 1 + n / 64)
+    EXPECT_TRUE(fails_cleanly(parse(Bytes(v2.begin(), v2.begin() + std::ptrdiff_t(n))))) << "length " << n;
+}
+
+// Compressed and packed blocks of the rich asset's clips (small enough to flip every byte).
+struct Blocks {
+  Asset asset = rich_with_events();
+  std::vector<CompressedClip> compressed;
+  std::vector<PackedClip> packed;
+  Blocks() {
+    for (const Clip& c : asset.clips) {
+      auto cc = compress::compress_clip(c, asset.skeleton);
+      EXPECT_TRUE(cc.has_value()) << cc.error().message();
+      if (cc) compressed.push_back(std::move(cc).value());
+    }
+    auto p = compress::pack_clip(asset.clips[0], asset.skeleton);
+    EXPECT_TRUE(p.has_value()) << p.error().message();
+    if (p) packed.push_back(std::move(p).value());
+  }
+  Bytes bytes() const { return io::serialize_anima(asset, compressed, packed); }
+};
+
+::testing::AssertionResult same_compressed_pose(const CompressedClip& a, const CompressedClip& b,
+                                                const Skeleton& sk) {
+  std::vector<Transform> pa(sk.joint_count()), pb(sk.joint_count());
+  for (int i = 0; i <= 20; ++i) {
+    const float t = a.duration_s() * float(i) / 20.0f + (i == 7 ? 0.013f : 0.0f);
+    if (!compress::sample(a, sk, t, pa) || !compress::sample(b, sk, t, pb))
+      return ::testing::AssertionFailure() << "sampling failed at " << t;
+    if (std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(Transform)) != 0)
+      return ::testing::AssertionFailure() << "poses differ at t = " << t;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult same_packed_pose(const PackedClip& a, const PackedClip& b) {
+  std::vector<runtime::SoaTransform> pa(runtime::soa_size(a.joint_count())), pb(pa.size());
+  for (int i = 0; i <= 20; ++i) {
+    const float t = a.duration_s() * float(i) / 20.0f + (i == 7 ? 0.013f : 0.0f);
+    if (!compress::sample_packed(a, t, pa) || !compress::sample_packed(b, t, pb))
+      return ::testing::AssertionFailure() << "sampling failed at " << t;
+    if (std::memcmp(pa.data(), pb.data(), pa.size() * sizeof(runtime::SoaTransform)) != 0)
+      return ::testing::AssertionFailure() << "poses differ at t = " << t;
+  }
+  return ::testing::AssertionSuccess();
+}
+
+TEST(AnimaBlocks, RoundTripKeepsEveryByteAndPose) {
+  const Blocks k;
+  ASSERT_EQ(k.compressed.size(), 2u);
+  ASSERT_EQ(k.packed.size(), 1u);
+  const Bytes bytes = k.bytes();
+  EXPECT_EQ(get<std::uint32_t>(bytes, 8), 2u);
+  EXPECT_EQ(get<std::uint32_t>(bytes, 16), 12u + 3u);
+  // Each block is one section, 16-byte aligned, holding exactly the block's bytes, in order.
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Entry e = entry_of(bytes, kCompressedClip, i);
+    EXPECT_EQ(e.offset % 16, 0u);
+    EXPECT_EQ(e.size, k.compressed[i].size_bytes());
+    EXPECT_EQ(e.count, k.compressed[i].size_bytes());
+    EXPECT_EQ(std::memcmp(bytes.data() + e.offset, k.compressed[i].bytes().data(), e.size), 0);
+  }
+  const Entry pe = entry_of(bytes, kPackedClip);
+  EXPECT_EQ(pe.size, k.packed[0].size_bytes());
+  EXPECT_EQ(std::memcmp(bytes.data() + pe.offset, k.packed[0].bytes().data(), pe.size), 0);
+
+  auto f = io::parse_anima_file(bytes, "test.anima");
+  ASSERT_TRUE(f.has_value()) << f.error().message();
+  expect_same_asset(k.asset, f->asset);
+  expect_same_events(k.asset, f->asset);
+  ASSERT_EQ(f->compressed.size(), 2u);
+  ASSERT_EQ(f->packed.size(), 1u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const CompressedClip &x = k.compressed[i], &y = f->compressed[i];
+    EXPECT_EQ(y.name(), k.asset.clips[i].name);
+    EXPECT_EQ(y.duration_s(), x.duration_s());
+    EXPECT_EQ(y.sample_count(), x.sample_count());
+    ASSERT_EQ(y.size_bytes(), x.size_bytes());
+    EXPECT_EQ(std::memcmp(y.bytes().data(), x.bytes().data(), x.size_bytes()), 0);
+    EXPECT_TRUE(same_compressed_pose(x, y, f->asset.skeleton)) << "clip " << i;
+    // And the loaded clip is still within its bound of the raw clip.
+    auto err = compress::measure_error(f->asset.clips[i], y, f->asset.skeleton);
+    ASSERT_TRUE(err.has_value()) << err.error().message();
+    EXPECT_LE(err->max_cm, compress::Options{}.error_cm);
+  }
+  EXPECT_EQ(f->packed[0].name(), "walk");
+  EXPECT_EQ(f->packed[0].sample_count(), k.packed[0].sample_count());
+  EXPECT_TRUE(same_packed_pose(k.packed[0], f->packed[0]));
+  // Writing what was read gives the same bytes; parse_anima reads the asset of such a file.
+  EXPECT_EQ(io::serialize_anima(*f), bytes);
+  auto only_asset = parse(bytes);
+  ASSERT_TRUE(only_asset.has_value()) << only_asset.error().message();
+  expect_same_asset(k.asset, *only_asset);
+
+  // Blocks without raw clips: a file of skeleton, meshes and compressed clips only.
+  Asset lean = k.asset;
+  lean.clips.clear();
+  auto g = io::parse_anima_file(io::serialize_anima(lean, k.compressed), "test.anima");
+  ASSERT_TRUE(g.has_value()) << g.error().message();
+  EXPECT_TRUE(g->asset.clips.empty());
+  ASSERT_EQ(g->compressed.size(), 2u);
+  EXPECT_TRUE(same_compressed_pose(k.compressed[1], g->compressed[1], g->asset.skeleton));
+}
+
+TEST(AnimaBlocks, SaveAndLoadThroughATempFileIsAtomic) {
+  const auto dir = temp_dir();
+  procedural::HumanoidOptions o;
+  o.mesh_detail = 1;
+  auto human = procedural::make_humanoid(o);
+  ASSERT_TRUE(human.has_value()) << human.error().message();
+  io::AnimaFile file;
+  file.asset = std::move(human).value();
+  auto c = compress::compress_clip(file.asset.clips[0], file.asset.skeleton);
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  auto p = compress::pack_clip(file.asset.clips[0], file.asset.skeleton);
+  ASSERT_TRUE(p.has_value()) << p.error().message();
+  file.compressed.push_back(std::move(c).value());
+  file.packed.push_back(std::move(p).value());
+  const auto path = dir / "human.anima";
+  ASSERT_TRUE(io::save_anima(file, path).has_value());
+  auto back = io::load_anima_file(path);
+  ASSERT_TRUE(back.has_value()) << back.error().message();
+  EXPECT_EQ(back->asset.source, path.string());
+  expect_same_asset(file.asset, back->asset);
+  ASSERT_EQ(back->compressed.size(), 1u);
+  ASSERT_EQ(back->packed.size(), 1u);
+  EXPECT_TRUE(same_compressed_pose(file.compressed[0], back->compressed[0], back->asset.skeleton));
+  EXPECT_TRUE(same_packed_pose(file.packed[0], back->packed[0]));
+  // io::load reads the asset part of the same file.
+  auto plain = io::load(path);
+  ASSERT_TRUE(plain.has_value()) << plain.error().message();
+  EXPECT_EQ(plain->clips.size(), 2u);
+
+  // Blocks the reader would refuse are refused on saving, and nothing is written.
+  const auto bad = dir / "bad.anima";
+  std::vector<CompressedClip> empty(1);
+  auto s = io::save_anima(file.asset, empty, {}, bad);
+  ASSERT_FALSE(s.has_value());
+  EXPECT_EQ(s.error().file, bad.string());
+  EXPECT_NE(s.error().what.find("empty"), std::string::npos) << s.error().message();
+  const Blocks small;  // 4 joints, the humanoid has 27
+  s = io::save_anima(file.asset, small.compressed, {}, bad);
+  ASSERT_FALSE(s.has_value());
+  EXPECT_NE(s.error().what.find("the skeleton has 27"), std::string::npos) << s.error().message();
+  s = io::save_anima(file.asset, {}, small.packed, bad);
+  ASSERT_FALSE(s.has_value());
+  EXPECT_NE(s.error().where.find("packed clip 0"), std::string::npos) << s.error().message();
+  EXPECT_FALSE(std::filesystem::exists(bad));
+  // The reader refuses the same mismatch when a writer did not check it.
+  auto mismatch = io::parse_anima_file(io::serialize_anima(file.asset, small.compressed), "test.anima");
+  ASSERT_TRUE(fails_cleanly(mismatch));
+  EXPECT_NE(mismatch.error().what.find("the skeleton has 27"), std::string::npos) << mismatch.error().message();
+  EXPECT_NE(mismatch.error().where.find("section 'compressed_clip' #0"), std::string::npos);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(AnimaBlocks, EverySingleByteFlipAndTruncationFails) {
+  const Blocks k;
+  const Bytes good = k.bytes();
+  ASSERT_TRUE(io::parse_anima_file(good, "test.anima").has_value());
+  for (std::size_t at = 0; at < good.size(); ++at) {
+    Bytes b = good;
+    b[at] ^= 0xFF;
+    EXPECT_TRUE(fails_cleanly(io::parse_anima_file(b, "test.anima"))) << "flip at byte " << at;
+  }
+  // A flip inside a block is a CRC mismatch that names the block.
+  const Entry e = entry_of(good, kCompressedClip, 1);
+  Bytes b = good;
+  b[e.offset + e.size / 2] ^= 4;
+  auto r = io::parse_anima_file(b, "test.anima");
+  ASSERT_TRUE(fails_cleanly(r));
+  EXPECT_NE(r.error().what.find("CRC mismatch"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().where.find("section 'compressed_clip' #1 byte " + std::to_string(e.offset)), std::string::npos)
+      << r.error().message();
+  EXPECT_TRUE(fails_cleanly(parse(b)));  // parse_anima checks block CRCs too
+  for (std::size_t n = 0; n < good.size(); n += 1 + n / 128)
+    EXPECT_TRUE(fails_cleanly(io::parse_anima_file(Bytes(good.begin(), good.begin() + std::ptrdiff_t(n)), "test.anima")))
+        << "length " << n;
+}
+
+class ForgedBlocks : public ForgedAnima {
+ protected:
+  Blocks k;
+  Bytes v2 = k.bytes();
+
+  void expect_file_error(Bytes b, const std::string& what_part, const std::string& where_part) {
+    fix_crcs(b);
+    g_largest_allocation = 0;
+    auto r = io::parse_anima_file(b, "test.anima");
+    EXPECT_LT(g_largest_allocation.load(), std::size_t{1} << 20);
+    ASSERT_TRUE(fails_cleanly(r));
+    EXPECT_NE(r.error().what.find(what_part), std::string::npos) << r.error().message();
+    EXPECT_NE(r.error().where.find(where_part), std::string::npos) << r.error().message();
+  }
+};
+
+TEST_F(ForgedBlocks, BlockDamageBehindValidCrcsIsNamed) {
+  const Entry c0 = entry_of(v2, kCompressedClip, 0), c1 = entry_of(v2, kCompressedClip, 1);
+  const Entry p0 = entry_of(v2, kPackedClip, 0);
+  Bytes b = v2;
+  b[c1.offset] ^= 1;  // the block's magic
+  expect_file_error(b, "magic", "section 'compressed_clip' #1 byte " + std::to_string(c1.offset));
+  b = v2;
+  b[p0.offset + 1] ^= 0x40;
+  expect_file_error(b, "magic", "section 'packed_clip' #0 byte " + std::to_string(p0.offset));
+  b = v2;
+  set<std::uint32_t>(b, c0.at, kPackedClip);  // a compressed block labelled as packed
+  expect_file_error(b, "packed clip", "section 'packed_clip' #0");
+  b = v2;
+  set<std::uint64_t>(b, c0.at + 16, c0.size - 16);  // shorter section, the cut bytes now padding
+  set<std::uint32_t>(b, c0.at + 4, static_cast<std::uint32_t>(c0.size - 16));
+  std::fill(b.begin() + std::ptrdiff_t(c0.offset + c0.size - 16), b.begin() + std::ptrdiff_t(c0.offset + c0.size), 0);
+  expect_file_error(b, "bytes", "section 'compressed_clip' #0 byte " + std::to_string(c0.offset) + ", compressed clip");
+  b = v2;
+  set<std::uint32_t>(b, c0.at + 4, static_cast<std::uint32_t>(c0.size + 1));  // count != size
+  expect_file_error(b, "records of 1 bytes", "section table entry 12");
+  b = v2;
+  set<std::uint64_t>(b, c1.at + 8, c0.offset);  // two blocks on the same bytes
+  expect_file_error(b, "overlaps", "section 'compressed_clip'");
+  b = v2;
+  set<std::uint64_t>(b, p0.at + 8, p0.offset + 8);
+  expect_file_error(b, "aligned", "section table entry 14");
+  // Forged section counts: more entries than the file holds, or fewer than version 2 needs.
+  b = v2;
+  set<std::uint32_t>(b, 16, 0x7FFFFFFF);
+  expect_file_error(b, "too short for its section table", "section table");
+  b = v2;
+  set<std::uint32_t>(b, 16, 11);
+  expect_file_error(b, "at least 12", "byte 16");
+  // A type outside the known ones, and a missing fixed section.
+  b = v2;
+  set<std::uint32_t>(b, p0.at, 15);
+  expect_file_error(b, "unknown section type 15", "section table entry 14");
+  b = v2;
+  const Entry ev = entry_of(b, kClipEvents);
+  set<std::uint32_t>(b, ev.at, kCompressedClip);
+  set<std::uint32_t>(b, ev.at + 4, static_cast<std::uint32_t>(ev.size));
+  expect_file_error(b, "clip_events' is missing", "section table");
+}
+
+TEST_F(ForgedBlocks, RandomFlipsInsideBlocksNeverCrash) {
+  // With CRCs recomputed a flip reaches from_bytes; it may even be accepted (a changed value),
+  // and then the clip must sample to finite numbers.
+  const Entry e = entry_of(v2, kCompressedClip, 0), p = entry_of(v2, kPackedClip, 0);
+  std::mt19937 rng(99);
+  int failed = 0;
+  for (int i = 0; i < 1500; ++i) {
+    Bytes b = v2;
+    const Entry& t = i % 2 ? e : p;
+    b[t.offset + rng() % t.size] ^= static_cast<std::uint8_t>(1u << (rng() % 8));
+    fix_crcs(b);
+    auto r = io::parse_anima_file(b, "test.anima");
+    if (!r.has_value()) {
+      ++failed;
+      continue;
+    }
+    std::vector<Transform> pose(r->asset.skeleton.joint_count());
+    std::vector<runtime::SoaTransform> soa(runtime::soa_size(pose.size()));
+    for (float tt : {0.0f, 0.3f, 1.0f, 1.9f}) {
+      EXPECT_TRUE(compress::sample(r->compressed[0], r->asset.skeleton, tt, pose).has_value());
+      EXPECT_TRUE(compress::sample_packed(r->packed[0], tt, soa).has_value());
+    }
+  }
+  EXPECT_GT(failed, 10);
 }
 
 }  // namespace

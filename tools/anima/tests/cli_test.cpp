@@ -4,8 +4,11 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -211,6 +214,107 @@ TEST(Cli, CompressReportsARatioWithinTheBound) {
   const auto loose = nlohmann::json::parse(run_anima("compress " + quote(path.string()) + " --error-cm 0.1 --json").out);
   EXPECT_GE(loose[0]["ratio"].get<double>(), j[0]["ratio"].get<double>());
   EXPECT_EQ(run_anima("compress " + quote(path.string()) + " --error-cm nan").exit_code, 1);
+}
+
+
+// Section `type` of a written .anima file: (offset, size), read from the table as docs/FORMAT.md
+// lays it out; {0, 0} when absent.
+std::pair<std::uint64_t, std::uint64_t> anima_section(const std::vector<std::uint8_t>& b, std::uint32_t type) {
+  auto get32 = [&](std::size_t at) { std::uint32_t v; std::memcpy(&v, b.data() + at, 4); return v; };
+  auto get64 = [&](std::size_t at) { std::uint64_t v; std::memcpy(&v, b.data() + at, 8); return v; };
+  if (b.size() < 48) return {0, 0};
+  const std::size_t n = get32(16);
+  for (std::size_t i = 0; i < n && 48 + 32 * (i + 1) <= b.size(); ++i)
+    if (get32(48 + 32 * i) == type) return {get64(48 + 32 * i + 8), get64(48 + 32 * i + 16)};
+  return {0, 0};
+}
+
+TEST(Cli, CompressOutWritesAnAnimaFileThatSamplesLikeTheSource) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_compress_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const fs::path out = tmp / "cesium.anima";
+  const ToolRun r = run_anima("compress " + quote(path.string()) + " --error-cm 0.01 --packed --out " +
+                              quote(out.string()) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto report = nlohmann::json::parse(r.out);
+  ASSERT_EQ(report.size(), 1u);
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_EQ(report[0]["out_bytes"].get<std::uint64_t>(), fs::file_size(out));
+  EXPECT_EQ(fs::file_size(out) % 16, 0u);
+
+  // info lists what was stored: no raw clips by default, one compressed and one packed clip.
+  const ToolRun info = run_anima("info --json " + quote(out.string()));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["skeleton"]["joint_count"], 19);
+  EXPECT_EQ(j["meshes"].size(), 1u);
+  EXPECT_EQ(j["clips"].size(), 0u);
+  ASSERT_EQ(j["compressed_clips"].size(), 1u);
+  ASSERT_EQ(j["packed_clips"].size(), 1u);
+  const auto& c = j["compressed_clips"][0];
+  EXPECT_EQ(c["name"], report[0]["clip"]);
+  EXPECT_EQ(c["samples"], report[0]["samples"]);
+  EXPECT_EQ(c["bytes"], report[0]["compressed_bytes"]);
+  EXPECT_NEAR(c["duration_s"].get<double>(), 2.0, 0.05);
+  EXPECT_EQ(j["packed_clips"][0]["bytes"], report[0]["packed_bytes"]);
+  EXPECT_EQ(j["packed_clips"][0]["samples"], report[0]["samples"]);
+  const ToolRun text = run_anima("info " + quote(out.string()));
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("compressed clips: 1"), std::string::npos) << text.out;
+
+  // The stored clips pose the character as the raw source does, within the 0.01 cm bound
+  // (CesiumMan is in metres: 1e-4 m, plus float noise).
+  for (const char* t : {"0", "0.7", "1.9"}) {
+    SCOPED_TRACE(std::string("time ") + t);
+    const auto raw = nlohmann::json::parse(run_anima("pose " + quote(path.string()) + " --time " + t + " --json").out);
+    for (const char* form : {"--compressed", "--packed"}) {
+      const ToolRun p = run_anima("pose " + quote(out.string()) + " " + form + " --time " + t + " --json");
+      ASSERT_EQ(p.exit_code, 0) << p.err;
+      const auto pj = nlohmann::json::parse(p.out);
+      ASSERT_EQ(pj["joints"].size(), raw["joints"].size());
+      double worst = 0.0;
+      for (std::size_t i = 0; i < raw["joints"].size(); ++i)
+        for (int k = 0; k < 3; ++k)
+          worst = std::max(worst, std::abs(pj["joints"][i]["translation"][k].get<double>() -
+                                           raw["joints"][i]["translation"][k].get<double>()));
+      EXPECT_LT(worst, 1.5e-4) << form;
+    }
+  }
+  // The raw source has no compressed clips; the written file has no raw ones.
+  expect_clean_failure(run_anima("pose " + quote(path.string()) + " --compressed --time 0"), "CesiumMan.gltf");
+  expect_clean_failure(run_anima("pose " + quote(out.string()) + " --time 0"), "cesium.anima");
+
+  // --keep-raw keeps the raw clip beside the compressed one.
+  const fs::path with_raw = tmp / "with_raw.anima";
+  ASSERT_EQ(run_anima("compress " + quote(path.string()) + " --keep-raw --out " + quote(with_raw.string())).exit_code, 0);
+  const auto jr = nlohmann::json::parse(run_anima("info --json " + quote(with_raw.string())).out);
+  EXPECT_EQ(jr["clips"].size(), 1u);
+  EXPECT_EQ(jr["compressed_clips"].size(), 1u);
+  EXPECT_EQ(jr["packed_clips"].size(), 0u);
+
+  // A flipped byte inside the compressed block is reported, naming the file and the block.
+  auto bytes = anima::read_file(out);
+  ASSERT_TRUE(bytes.has_value());
+  const auto [off, size] = anima_section(*bytes, 13);
+  ASSERT_GT(size, 0u);
+  (*bytes)[off + size / 2] ^= 0x20;
+  const fs::path bad = tmp / "bad.anima";
+  ASSERT_TRUE(anima::write_file_atomic(bad, *bytes).has_value());
+  const ToolRun broken = run_anima("info " + quote(bad.string()));
+  expect_clean_failure(broken, bad.string());
+  EXPECT_NE(broken.err.find("compressed_clip"), std::string::npos) << broken.err;
+
+  // Usage errors exit 2, bad values and inputs exit 1; none of them writes a file.
+  const fs::path never = tmp / "never.anima";
+  EXPECT_EQ(run_anima("compress " + quote(path.string()) + " --packed").exit_code, 2);
+  EXPECT_EQ(run_anima("compress " + quote(path.string()) + " --keep-raw").exit_code, 2);
+  EXPECT_EQ(run_anima("compress " + quote(path.string()) + " --out " + quote((tmp / "x.glb").string())).exit_code, 1);
+  EXPECT_FALSE(fs::exists(tmp / "x.glb"));
+  EXPECT_EQ(run_anima("compress " + quote(path.string()) + " --error-cm nan --out " + quote(never.string())).exit_code, 1);
+  expect_clean_failure(run_anima("compress /nonexistent/y.gltf --out " + quote(never.string())), "y.gltf");
+  EXPECT_FALSE(fs::exists(never));
+  fs::remove_all(tmp);
 }
 
 }  // namespace
