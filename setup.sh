@@ -12,7 +12,7 @@ PACKAGES=(
   libepoxy-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0 libglfw3-dev libimgui-dev
   libbullet-dev libsndfile1-dev libtbb-dev libmeshoptimizer-dev libcli11-dev librecast-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  ffmpeg
+  ffmpeg xvfb xauth
 )
 
 SUDO=""

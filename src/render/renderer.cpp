@@ -241,7 +241,7 @@ SceneRenderer::SceneRenderer(const Asset& asset, const RenderOptions& options)
 
 SceneRenderer::~SceneRenderer() = default;
 
-Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessContext& context, const Asset& asset,
+Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& context, const Asset& asset,
                                                              const RenderOptions& options) {
   ANIMA_CHECK(context.make_current());
   if (options.width < 1 || options.height < 1 || options.width > 16384 || options.height > 16384)
@@ -428,29 +428,7 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const HeadlessConte
   glCreateVertexArrays(1, &g.empty_vao);
 
   // Framebuffers: sRGB colour so blending and the MSAA resolve happen in linear space.
-  GLint max_samples = 1;
-  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  g.samples = std::clamp(options.msaa_samples, 1, std::max(max_samples, 1));
-  auto make_target = [&](GLuint& fbo, GLuint& color, GLuint& depth, int samples) -> Status {
-    glCreateFramebuffers(1, &fbo);
-    glCreateRenderbuffers(1, &color);
-    glCreateRenderbuffers(1, &depth);
-    glNamedRenderbufferStorageMultisample(color, samples > 1 ? samples : 0, GL_SRGB8_ALPHA8, options.width,
-                                          options.height);
-    glNamedRenderbufferStorageMultisample(depth, samples > 1 ? samples : 0, GL_DEPTH_COMPONENT24, options.width,
-                                          options.height);
-    glNamedFramebufferRenderbuffer(fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
-    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
-    if (status != GL_FRAMEBUFFER_COMPLETE)
-      return make_error("framebuffer of " + std::to_string(options.width) + "x" + std::to_string(options.height) +
-                            " with " + std::to_string(samples) + " samples is incomplete (status " +
-                            std::to_string(status) + ")",
-                        "OpenGL");
-    return ok();
-  };
-  ANIMA_CHECK(make_target(g.resolve_fbo, g.resolve_color, g.resolve_depth, 1));
-  if (g.samples > 1) ANIMA_CHECK(make_target(g.msaa_fbo, g.msaa_color, g.msaa_depth, g.samples));
+  ANIMA_CHECK(r->resize(options.width, options.height));
 
   // Scene scale for the grid, the shadow and the bone thickness, from the rest pose.
   g.model = rest_model_transforms(asset.skeleton);
@@ -566,6 +544,52 @@ Status SceneRenderer::prepare_vertices() {
     m.dirty = false;
   }
   return ok();
+}
+
+Status SceneRenderer::resize(int width, int height) {
+  if (width < 1 || height < 1 || width > 16384 || height > 16384)
+    return make_error("image size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (1..16384)");
+  Gpu& g = *gpu_;
+  glDeleteFramebuffers(1, &g.msaa_fbo);
+  glDeleteRenderbuffers(1, &g.msaa_color);
+  glDeleteRenderbuffers(1, &g.msaa_depth);
+  glDeleteFramebuffers(1, &g.resolve_fbo);
+  glDeleteRenderbuffers(1, &g.resolve_color);
+  glDeleteRenderbuffers(1, &g.resolve_depth);
+  g.msaa_fbo = g.msaa_color = g.msaa_depth = g.resolve_fbo = g.resolve_color = g.resolve_depth = 0;
+  options_.width = width;
+  options_.height = height;
+  GLint max_samples = 1;
+  glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  g.samples = std::clamp(options_.msaa_samples, 1, std::max(max_samples, 1));
+  auto make_target = [&](GLuint& fbo, GLuint& color, GLuint& depth, int samples) -> Status {
+    glCreateFramebuffers(1, &fbo);
+    glCreateRenderbuffers(1, &color);
+    glCreateRenderbuffers(1, &depth);
+    glNamedRenderbufferStorageMultisample(color, samples > 1 ? samples : 0, GL_SRGB8_ALPHA8, width, height);
+    glNamedRenderbufferStorageMultisample(depth, samples > 1 ? samples : 0, GL_DEPTH_COMPONENT24, width, height);
+    glNamedFramebufferRenderbuffer(fbo, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    glNamedFramebufferRenderbuffer(fbo, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const GLenum status = glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      return make_error("framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " with " +
+                            std::to_string(samples) + " samples is incomplete (status " + std::to_string(status) + ")",
+                        "OpenGL");
+    return ok();
+  };
+  ANIMA_CHECK(make_target(g.resolve_fbo, g.resolve_color, g.resolve_depth, 1));
+  if (g.samples > 1) ANIMA_CHECK(make_target(g.msaa_fbo, g.msaa_color, g.msaa_depth, g.samples));
+  return check_gl("creating framebuffers");
+}
+
+Status SceneRenderer::present(unsigned target_fbo, int x, int y) {
+  const Gpu& g = *gpu_;
+  const int w = options_.width, h = options_.height;
+  // The resolve target holds sRGB-encoded bytes. With GL_FRAMEBUFFER_SRGB off the blit copies
+  // them unconverted, which is what a plain 8-bit window buffer (and the UI drawn after) wants.
+  glDisable(GL_FRAMEBUFFER_SRGB);
+  glBlitNamedFramebuffer(g.resolve_fbo, target_fbo, 0, 0, w, h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  return check_gl("presenting a frame");
 }
 
 void SceneRenderer::bind_storage() {
@@ -689,6 +713,30 @@ Status SceneRenderer::set_pose(std::span<const mat4> model) {
 }
 
 Status SceneRenderer::render(const Camera& camera, Image& out) {
+  ANIMA_CHECK(draw(camera));
+  Gpu& g = *gpu_;
+  const int w = options_.width, h = options_.height;
+  const std::size_t row = static_cast<std::size_t>(w) * 4;
+  const std::size_t bytes = row * static_cast<std::size_t>(h);
+  if (out.width != w || out.height != h || out.rgba8.size() != bytes) {
+    out.width = w;
+    out.height = h;
+    out.rgba8.resize(bytes);
+  }
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.resolve_fbo);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba8.data());
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  // GL's rows run bottom-up; Image is top row first.
+  for (int y = 0; y < h / 2; ++y) {
+    std::uint8_t* a = out.rgba8.data() + static_cast<std::size_t>(y) * row;
+    std::uint8_t* b = out.rgba8.data() + static_cast<std::size_t>(h - 1 - y) * row;
+    std::swap_ranges(a, a + row, b);
+  }
+  return check_gl("rendering a frame");
+}
+
+Status SceneRenderer::draw(const Camera& camera) {
   Gpu& g = *gpu_;
   const int w = options_.width, h = options_.height;
   const mat4 view_projection = camera.view_projection(static_cast<float>(w) / static_cast<float>(h));
@@ -711,6 +759,7 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
   // Meshes.
   ANIMA_CHECK(prepare_vertices());
   const bool cpu = on_cpu(options_.skinning);
+  glPolygonMode(GL_FRONT_AND_BACK, options_.wireframe ? GL_LINE : GL_FILL);
   glUseProgram(g.mesh_program);
   glUniform1i(g.mesh_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
   bind_storage();
@@ -739,6 +788,8 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
                      reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u));
     }
   }
+
+  glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
 
   // Ground grid, blended over what is already there; depth-tested so it stays behind the feet.
   if (options_.grid) {
@@ -773,24 +824,7 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
 
   if (g.samples > 1)
     glBlitNamedFramebuffer(g.msaa_fbo, g.resolve_fbo, 0, 0, w, h, 0, 0, w, h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-
-  const std::size_t row = static_cast<std::size_t>(w) * 4;
-  const std::size_t bytes = row * static_cast<std::size_t>(h);
-  if (out.width != w || out.height != h || out.rgba8.size() != bytes) {
-    out.width = w;
-    out.height = h;
-    out.rgba8.resize(bytes);
-  }
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.resolve_fbo);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, out.rgba8.data());
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  // GL's rows run bottom-up; Image is top row first.
-  for (int y = 0; y < h / 2; ++y) {
-    std::uint8_t* a = out.rgba8.data() + static_cast<std::size_t>(y) * row;
-    std::uint8_t* b = out.rgba8.data() + static_cast<std::size_t>(h - 1 - y) * row;
-    std::swap_ranges(a, a + row, b);
-  }
   return check_gl("rendering a frame");
 }
 

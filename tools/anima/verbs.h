@@ -37,5 +37,6 @@ void add_convert_verb(CLI::App& app);
 void add_render_verb(CLI::App& app);
 void add_demo_verb(CLI::App& app);
 void add_compress_verb(CLI::App& app);
+void add_view_verb(CLI::App& app);
 
 }  // namespace anima::tool

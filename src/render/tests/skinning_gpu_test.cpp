@@ -116,7 +116,9 @@ void check_asset(HeadlessContext& ctx, const Asset& a, const char* label) {
         std::printf("[ gpu-skin ] %-22s mesh %zu t=%.2f %-20s %6zu vertices  max |dp| %.2e (extent %.2f)  max |dn| %.2e\n",
                     label, mi, double(f), to_string(mode), p.size(), double(d.position), double(extent), double(d.normal));
         EXPECT_LE(d.position, 1e-4f * std::max(1.0f, extent)) << label << " " << to_string(mode);
-        if (!m.normals.empty()) EXPECT_LE(d.normal, 1e-4f) << label << " " << to_string(mode);
+        if (!m.normals.empty()) {
+          EXPECT_LE(d.normal, 1e-4f) << label << " " << to_string(mode);
+        }
       }
     }
   }

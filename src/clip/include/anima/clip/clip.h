@@ -66,7 +66,7 @@ struct Clip {
   float duration_s = 0.0f;
   std::vector<JointTrack> joints;  // one per skeleton joint
   std::vector<MorphWeightTrack> morph_weights;
-  std::vector<ClipEvent> events;  // sorted by time_s (ties allowed); not persisted by .anima yet
+  std::vector<ClipEvent> events;  // sorted by time_s (ties allowed); saved in .anima (v2)
 
   // Total keys over all joint tracks (for reporting).
   std::size_t key_count() const;

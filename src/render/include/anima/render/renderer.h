@@ -40,13 +40,14 @@ struct RenderOptions {
   bool skeleton = false;
   Skinning skinning = Skinning::kGpuLinear;
   bool gpu_morph = true;  // morph on the GPU when skinning on the GPU
+  bool wireframe = false;  // meshes as lines
 };
 
 class SceneRenderer {
  public:
   // Validates the asset (meshes against the skeleton, material/image indices), uploads meshes,
   // materials and textures. Meshes without normals get smooth normals computed here.
-  static Result<std::unique_ptr<SceneRenderer>> create(const HeadlessContext& context, const Asset& asset,
+  static Result<std::unique_ptr<SceneRenderer>> create(const GlContext& context, const Asset& asset,
                                                        const RenderOptions& options = {});
   ~SceneRenderer();
   SceneRenderer(const SceneRenderer&) = delete;
@@ -62,12 +63,20 @@ class SceneRenderer {
   void set_skinning(Skinning skinning);
   void set_gpu_morph(bool on);
   void set_skeleton_visible(bool visible) { options_.skeleton = visible; }
+  void set_wireframe(bool on) { options_.wireframe = on; }
   void set_grid_visible(bool visible) { options_.grid = visible; }
   const RenderOptions& options() const { return options_; }
 
   // Renders and reads back: out becomes width x height RGBA8, top row first (no allocation when
   // it already has that size).
   Status render(const Camera& camera, Image& out);
+
+  // For windows: renders into the offscreen target without reading back, then copies it into
+  // the framebuffer `target_fbo` (0: the window's) at (x, y) with the offscreen size.
+  Status draw(const Camera& camera);
+  Status present(unsigned target_fbo, int x = 0, int y = 0);
+  // New offscreen size (recreates the framebuffers; allocates).
+  Status resize(int width, int height);
 
   // The model-space vertices the mesh shader produces for mesh `mesh` with the current pose,
   // morph weights and skinning (captured by transform feedback; normals unit length). For tests

@@ -1,0 +1,27 @@
+# viewer: GLFW window + Dear ImGui panels around the renderer (anima view). Only the tool links it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GLFW3 REQUIRED IMPORTED_TARGET glfw3)
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
+anima_add_module(viewer SOURCES viewer.cpp
+                 PUBLIC_DEPS anima::core
+                 PRIVATE_DEPS anima::render anima::io anima::mixer PkgConfig::GLFW3 PkgConfig::IMGUI
+                              PkgConfig::EPOXY ${CMAKE_DL_LIBS})
+
+# The viewer test opens a real window: under xvfb-run when it is installed (setup.sh installs it),
+# otherwise it runs bare and skips without a display (reported as skipped).
+if(ANIMA_BUILD_TESTS)
+  pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+  add_executable(viewer_test tests/viewer_test.cpp)
+  target_link_libraries(viewer_test PRIVATE anima::viewer anima_test_support GTest::gtest_main PkgConfig::STB
+                        anima_warnings)
+  find_program(XVFB_RUN xvfb-run)
+  if(XVFB_RUN)
+    add_test(NAME Viewer.ScreenshotUnderXvfb
+             COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" $<TARGET_FILE:viewer_test>)
+  else()
+    add_test(NAME Viewer.ScreenshotUnderXvfb COMMAND viewer_test)
+  endif()
+  set_tests_properties(Viewer.ScreenshotUnderXvfb PROPERTIES ENVIRONMENT "ANIMA_ASSETS_DIR=${ANIMA_ASSETS_DIR}"
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 120)
+endif()

@@ -1,0 +1,38 @@
+#pragma once
+// The interactive viewer (`anima view FILE`): a GLFW window with the SceneRenderer drawing the
+// asset and Dear ImGui panels around it.
+//
+//  - Opens any file the importers read (argument, or dropped on the window); orbit (left drag),
+//    pan (right or middle drag), zoom (wheel), F frames the model.
+//  - Panels: clips (click to cross-fade to one), timeline (play/pause/step/scrub/speed), the
+//    animation controller's tracks (weight, speed, enabled, cross-fade buttons), the skeleton
+//    tree (select a joint to see its transforms), display toggles (skeleton, wireframe, grid,
+//    LBS/DQS, GPU/CPU skinning), morph-target weights, stats (joints, vertices, update and
+//    render milliseconds).
+//  - F12 (or the Screenshot button) writes the window to a PNG. With screenshot_path set, the
+//    viewer renders after_frames frames, writes the screenshot and returns (for tests under
+//    Xvfb: `xvfb-run -a anima view FILE --screenshot OUT.png --after-frames N`).
+//
+// Everything GL runs on the calling thread; the window owns the only context.
+
+#include <filesystem>
+#include <string>
+
+#include "anima/core/result.h"
+
+namespace anima::viewer {
+
+struct ViewerOptions {
+  std::filesystem::path file;             // may be empty: an empty scene until a file is dropped
+  int width = 1280, height = 720;         // window size in pixels
+  std::filesystem::path screenshot_path;  // non-empty: screenshot after after_frames, then exit
+  int after_frames = 10;
+  bool vsync = true;
+};
+
+// Runs until the window closes (or the screenshot is written). Errors: no display, no 4.5 core
+// context, a file that does not load (as the importers report it), a screenshot that cannot be
+// written.
+Status run_viewer(const ViewerOptions& options);
+
+}  // namespace anima::viewer

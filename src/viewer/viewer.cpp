@@ -1,0 +1,481 @@
+// anima's viewer: GLFW window, SceneRenderer, mixer::Controller and Dear ImGui panels.
+#include "anima/viewer/viewer.h"
+
+#include <epoxy/gl.h>
+// GLFW after epoxy: epoxy provides the GL declarations, GLFW must not include its own.
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "anima/io/io.h"
+#include "anima/io/png.h"
+#include "anima/mixer/controller.h"
+#include "anima/render/camera.h"
+#include "anima/render/context.h"
+#include "anima/render/image.h"
+#include "anima/render/renderer.h"
+
+namespace anima::viewer {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+// ---- window: a GLFW window whose context the renderer draws with ----
+
+class Window final : public render::GlContext {
+ public:
+  static Result<std::unique_ptr<Window>> create(int width, int height, bool vsync) {
+    glfwSetErrorCallback([](int code, const char* text) { std::fprintf(stderr, "anima view: GLFW error %d: %s\n", code, text); });
+    if (!glfwInit()) return make_error("cannot initialise GLFW (is there a display? try xvfb-run -a)", "viewer");
+    std::unique_ptr<Window> w(new Window());
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 4);
+    glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 5);
+    glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+    glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+    w->window_ = glfwCreateWindow(width, height, "anima view", nullptr, nullptr);
+    if (w->window_ == nullptr) return make_error("cannot open a window with an OpenGL 4.5 core context", "viewer");
+    glfwMakeContextCurrent(w->window_);
+    glfwSwapInterval(vsync ? 1 : 0);
+    const char* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
+    const char* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
+    w->description_ = std::string("OpenGL ") + (version ? version : "?") + " / " + (renderer ? renderer : "?");
+    return w;
+  }
+  ~Window() override {
+    if (window_ != nullptr) glfwDestroyWindow(window_);
+    glfwTerminate();
+  }
+  Status make_current() const override {
+    glfwMakeContextCurrent(window_);
+    return ok();
+  }
+  const std::string& description() const override { return description_; }
+  GLFWwindow* handle() const { return window_; }
+
+ private:
+  Window() = default;
+  GLFWwindow* window_ = nullptr;
+  std::string description_;
+};
+
+// ---- orbit camera ----
+
+struct Orbit {
+  vec3 target{0.0f, 1.0f, 0.0f};
+  float yaw = 0.6f, pitch = 0.2f, distance = 4.0f, fov_y_deg = 35.0f;
+  float scale = 1.0f;  // scene size: pan and clip planes follow it
+
+  render::Camera camera() const {
+    render::Camera c;
+    const vec3 dir(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+    c.target = target;
+    c.eye = target + distance * dir;
+    c.fov_y_deg = fov_y_deg;
+    c.near_m = std::max(distance * 0.01f, scale * 1e-3f);
+    c.far_m = distance + scale * 50.0f;
+    return c;
+  }
+  void frame(const render::Bounds& b, float aspect) {
+    const render::Camera c = render::frame_bounds(b, aspect);
+    const vec3 d = c.eye - c.target;
+    target = c.target;
+    distance = glm::length(d);
+    yaw = std::atan2(d.x, d.z);
+    pitch = std::asin(std::clamp(d.y / std::max(distance, 1e-6f), -1.0f, 1.0f));
+    scale = std::max({b.size().x, b.size().y, b.size().z, 1e-3f});
+  }
+};
+
+// ---- the loaded scene ----
+
+struct Scene {
+  std::filesystem::path path;
+  Asset asset;
+  std::unique_ptr<render::SceneRenderer> renderer;
+  std::optional<mixer::Controller> controller;
+  std::vector<Transform> local;
+  std::vector<mat4> model;
+  std::vector<std::vector<float>> morph;  // per mesh
+  std::size_t vertices = 0;
+  int active = -1;  // track of the clip shown on the timeline
+  int selected_joint = -1;
+  std::vector<std::vector<int>> children;
+};
+
+Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const std::filesystem::path& path,
+                                          std::vector<std::string>& log) {
+  auto s = std::make_unique<Scene>();
+  io::ImportReport report;
+  ANIMA_TRY(s->asset, io::load(path, &report));
+  for (const std::string& r : report.repairs) log.push_back("repaired: " + r);
+  s->path = path;
+  render::RenderOptions ro;
+  ro.width = 16;
+  ro.height = 16;  // resized to the window before the first draw
+  ANIMA_TRY(s->renderer, render::SceneRenderer::create(ctx, s->asset, ro));
+  const Skeleton& sk = s->asset.skeleton;
+  s->local.assign(sk.rest_pose().begin(), sk.rest_pose().end());
+  s->model.resize(sk.joint_count());
+  s->children.assign(sk.joint_count(), {});
+  for (std::size_t j = 0; j < sk.joint_count(); ++j)
+    if (sk.parents()[j] >= 0) s->children[static_cast<std::size_t>(sk.parents()[j])].push_back(static_cast<int>(j));
+  for (const SkinnedMesh& m : s->asset.meshes) {
+    s->vertices += m.vertex_count();
+    s->morph.push_back(m.default_morph_weights.empty() ? std::vector<float>(m.morph_targets.size(), 0.0f)
+                                                       : m.default_morph_weights);
+  }
+  if (sk.joint_count() > 0) {
+    mixer::ControllerOptions co;
+    co.root_joint = -1;  // the viewer shows clips in place, root motion included in the pose
+    ANIMA_TRY(mixer::Controller c, mixer::Controller::create(sk, co));
+    for (std::size_t k = 0; k < s->asset.clips.size(); ++k) {
+      mixer::TrackDesc d;
+      d.weight = k == 0 ? 1.0f : 0.0f;
+      d.enabled = k == 0;
+      ANIMA_TRY(const int t, c.add_track(s->asset.clips[k], d));
+      if (k == 0) s->active = t;
+    }
+    s->controller.emplace(std::move(c));
+  }
+  log.push_back("loaded " + path.string() + ": " + std::to_string(sk.joint_count()) + " joints, " +
+                std::to_string(s->asset.meshes.size()) + " meshes, " + std::to_string(s->asset.clips.size()) + " clips");
+  return s;
+}
+
+// The pose at the controller's current time into scene.model and the renderer.
+Status pose_scene(Scene& s) {
+  const Skeleton& sk = s.asset.skeleton;
+  if (sk.joint_count() == 0) return ok();
+  if (s.controller && s.controller->track_count() > 0) ANIMA_CHECK(s.controller->evaluate(s.local));
+  ANIMA_CHECK(skeleton::local_to_model(sk, s.local, s.model));
+  return s.renderer->set_pose(s.model);
+}
+
+// ---- screenshot of the window's back buffer ----
+
+Status write_screenshot(int width, int height, const std::filesystem::path& path) {
+  Image im;
+  im.width = width;
+  im.height = height;
+  im.rgba8.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height) * 4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, 0);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba8.data());
+  const std::size_t row = static_cast<std::size_t>(width) * 4;
+  for (int y = 0; y < height / 2; ++y)
+    std::swap_ranges(im.rgba8.begin() + static_cast<std::ptrdiff_t>(y * row),
+                     im.rgba8.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
+                     im.rgba8.begin() + static_cast<std::ptrdiff_t>((height - 1 - y) * row));
+  for (std::size_t i = 3; i < im.rgba8.size(); i += 4) im.rgba8[i] = 255;  // opaque
+  return io::write_png(im, path);
+}
+
+// ---- panels ----
+
+struct Ui {
+  bool playing = true;
+  float speed = 1.0f;
+  bool step = false;
+  int skinning = 0;  // render::Skinning
+  bool skeleton = false, wireframe = false, grid = true;
+  bool screenshot = false;
+  double update_ms = 0.0, render_ms = 0.0;
+  std::vector<std::string> log;
+};
+
+void skeleton_tree(Scene& s, int j) {
+  const auto& kids = s.children[static_cast<std::size_t>(j)];
+  ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_SpanAvailWidth;
+  if (kids.empty()) flags |= ImGuiTreeNodeFlags_Leaf;
+  if (j == s.selected_joint) flags |= ImGuiTreeNodeFlags_Selected;
+  const bool open = ImGui::TreeNodeEx(reinterpret_cast<void*>(static_cast<std::intptr_t>(j)), flags, "%s",
+                                      s.asset.skeleton.name(static_cast<std::size_t>(j)).c_str());
+  if (ImGui::IsItemClicked()) s.selected_joint = j;
+  if (open) {
+    for (int c : kids) skeleton_tree(s, c);
+    ImGui::TreePop();
+  }
+}
+
+void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(340, ImGui::GetIO().DisplaySize.y - 16), ImGuiCond_FirstUseEver);
+  ImGui::Begin("anima");
+  if (s == nullptr) {
+    ImGui::TextWrapped("Drop a file on the window (glTF, .x, BVH, FBX, Collada, .anima).");
+  } else {
+    ImGui::TextWrapped("%s", s->path.filename().string().c_str());
+    const std::size_t joints = s->asset.skeleton.joint_count();
+    if (ImGui::CollapsingHeader("Clips", ImGuiTreeNodeFlags_DefaultOpen) && s->controller) {
+      for (std::size_t k = 0; k < s->asset.clips.size(); ++k) {
+        const Clip& c = s->asset.clips[k];
+        char label[160];
+        std::snprintf(label, sizeof label, "%s (%.2f s)##clip%zu", c.name.c_str(), static_cast<double>(c.duration_s), k);
+        if (ImGui::Selectable(label, s->active == static_cast<int>(k)) && s->active != static_cast<int>(k)) {
+          // Cross-fade from whatever plays to this clip over 0.3 s.
+          const int to = static_cast<int>(k);
+          (void)s->controller->set_enabled(to, true);
+          if (s->active >= 0) (void)s->controller->cross_fade(s->active, to, s->controller->time_s(), 0.3);
+          else (void)s->controller->set_weight(to, 1.0f);
+          s->active = to;
+        }
+      }
+    }
+    if (ImGui::CollapsingHeader("Timeline", ImGuiTreeNodeFlags_DefaultOpen) && s->controller && s->active >= 0) {
+      const mixer::TrackState t = s->controller->track(s->active);
+      if (ImGui::Button(ui.playing ? "Pause" : "Play")) ui.playing = !ui.playing;
+      ImGui::SameLine();
+      if (ImGui::Button("Step")) {
+        ui.playing = false;
+        ui.step = true;
+      }
+      float position = t.position_s;
+      const float duration = t.clip ? t.clip->duration_s : 0.0f;
+      if (ImGui::SliderFloat("time", &position, 0.0f, std::max(duration, 1e-3f), "%.3f s")) {
+        ui.playing = false;
+        (void)s->controller->seek(s->active, position);
+      }
+      ImGui::SliderFloat("speed", &ui.speed, 0.0f, 2.0f, "%.2fx");
+    }
+    if (ImGui::CollapsingHeader("Tracks") && s->controller) {
+      for (std::size_t k = 0; k < s->controller->track_count(); ++k) {
+        const int ti = static_cast<int>(k);
+        mixer::TrackState t = s->controller->track(ti);
+        ImGui::PushID(ti);
+        ImGui::Text("%s", t.clip ? t.clip->name.c_str() : "?");
+        bool enabled = t.enabled;
+        if (ImGui::Checkbox("enabled", &enabled)) (void)s->controller->set_enabled(ti, enabled);
+        ImGui::SameLine();
+        if (ImGui::Button("fade to") && s->active != ti) {
+          (void)s->controller->set_enabled(ti, true);
+          if (s->active >= 0) (void)s->controller->cross_fade(s->active, ti, s->controller->time_s(), 0.3);
+          s->active = ti;
+        }
+        if (ImGui::SliderFloat("weight", &t.weight, 0.0f, 1.0f)) (void)s->controller->set_weight(ti, t.weight);
+        if (ImGui::SliderFloat("speed", &t.speed, -2.0f, 2.0f)) (void)s->controller->set_speed(ti, t.speed);
+        ImGui::Separator();
+        ImGui::PopID();
+      }
+    }
+    if (ImGui::CollapsingHeader("Skeleton") && joints > 0) {
+      for (std::size_t j = 0; j < joints; ++j)
+        if (s->asset.skeleton.parents()[j] < 0) skeleton_tree(*s, static_cast<int>(j));
+      if (s->selected_joint >= 0) {
+        const Transform& x = s->local[static_cast<std::size_t>(s->selected_joint)];
+        const vec3 p(s->model[static_cast<std::size_t>(s->selected_joint)][3]);
+        ImGui::Text("local t (%.3f, %.3f, %.3f)", x.translation.x, x.translation.y, x.translation.z);
+        ImGui::Text("local r (%.3f, %.3f, %.3f, %.3f)", x.rotation.x, x.rotation.y, x.rotation.z, x.rotation.w);
+        ImGui::Text("model position (%.3f, %.3f, %.3f)", p.x, p.y, p.z);
+      }
+    }
+    if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
+      if (ImGui::Checkbox("skeleton", &ui.skeleton)) s->renderer->set_skeleton_visible(ui.skeleton);
+      ImGui::SameLine();
+      if (ImGui::Checkbox("wireframe", &ui.wireframe)) s->renderer->set_wireframe(ui.wireframe);
+      ImGui::SameLine();
+      if (ImGui::Checkbox("grid", &ui.grid)) s->renderer->set_grid_visible(ui.grid);
+      static const char* kModes[] = {"GPU linear (LBS)", "GPU dual quaternion (DQS)", "CPU linear (LBS)",
+                                     "CPU dual quaternion (DQS)"};
+      if (ImGui::Combo("skinning", &ui.skinning, kModes, 4))
+        s->renderer->set_skinning(static_cast<render::Skinning>(ui.skinning));
+      if (ImGui::Button("Frame (F)")) {
+        if (auto b = render::posed_bounds(s->asset, s->model)) orbit.frame(*b, aspect);
+      }
+      ImGui::SameLine();
+      if (ImGui::Button("Screenshot (F12)")) ui.screenshot = true;
+    }
+    bool any_morph = false;
+    for (const auto& m : s->morph) any_morph |= !m.empty();
+    if (any_morph && ImGui::CollapsingHeader("Morph targets", ImGuiTreeNodeFlags_DefaultOpen)) {
+      for (std::size_t mi = 0; mi < s->morph.size(); ++mi) {
+        bool changed = false;
+        for (std::size_t t = 0; t < s->morph[mi].size(); ++t) {
+          const std::string& name = s->asset.meshes[mi].morph_targets[t].name;
+          char label[160];
+          std::snprintf(label, sizeof label, "%s##m%zu_%zu", name.empty() ? "target" : name.c_str(), mi, t);
+          changed |= ImGui::SliderFloat(label, &s->morph[mi][t], 0.0f, 1.0f);
+        }
+        if (changed) (void)s->renderer->set_morph_weights(mi, s->morph[mi]);
+      }
+    }
+    if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
+      ImGui::Text("%zu joints, %zu vertices, %zu meshes", joints, s->vertices, s->asset.meshes.size());
+      ImGui::Text("update %.2f ms, render %.2f ms, %.0f fps", ui.update_ms, ui.render_ms,
+                  static_cast<double>(ImGui::GetIO().Framerate));
+    }
+  }
+  ImGui::TextWrapped("%s", window.description().c_str());
+  for (std::size_t i = ui.log.size() > 4 ? ui.log.size() - 4 : 0; i < ui.log.size(); ++i)
+    ImGui::TextWrapped("%s", ui.log[i].c_str());
+  ImGui::End();
+}
+
+std::vector<std::string>* g_dropped = nullptr;  // the drop callback's target (one window)
+constexpr int kPanelColumn = 356;                // pixels left of the 3D view (the panel)
+
+}  // namespace
+
+Status run_viewer(const ViewerOptions& options) {
+  if (options.width < 64 || options.height < 64 || options.width > 8192 || options.height > 8192)
+    return make_error("window size " + std::to_string(options.width) + "x" + std::to_string(options.height) +
+                      " is out of range (64..8192)");
+  if (!options.screenshot_path.empty() && options.after_frames < 1) return make_error("--after-frames must be >= 1");
+  ANIMA_TRY(std::unique_ptr<Window> window, Window::create(options.width, options.height, options.vsync));
+  std::vector<std::string> dropped;
+  g_dropped = &dropped;
+  glfwSetDropCallback(window->handle(), [](GLFWwindow*, int count, const char** paths) {
+    if (g_dropped == nullptr) return;
+    for (int i = 0; i < count; ++i) g_dropped->push_back(paths[i]);
+  });
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini next to the user's files
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window->handle(), true);
+  ImGui_ImplOpenGL3_Init("#version 450");
+  struct ImGuiGuard {
+    ~ImGuiGuard() {
+      ImGui_ImplOpenGL3_Shutdown();
+      ImGui_ImplGlfw_Shutdown();
+      ImGui::DestroyContext();
+      g_dropped = nullptr;
+    }
+  } guard;
+
+  Ui ui;
+  Orbit orbit;
+  std::unique_ptr<Scene> scene;
+  bool needs_frame = false;
+  // A new scene takes the display settings; a skeleton-only file shows its skeleton.
+  auto adopt = [&](std::unique_ptr<Scene> s) {
+    scene = std::move(s);
+    if (scene->asset.meshes.empty()) ui.skeleton = true;
+    scene->renderer->set_skeleton_visible(ui.skeleton);
+    scene->renderer->set_wireframe(ui.wireframe);
+    scene->renderer->set_grid_visible(ui.grid);
+    scene->renderer->set_skinning(static_cast<render::Skinning>(ui.skinning));
+    needs_frame = true;
+  };
+  if (!options.file.empty()) {
+    ANIMA_TRY(std::unique_ptr<Scene> first, load_scene(*window, options.file, ui.log));
+    adopt(std::move(first));
+  }
+  int frame = 0;
+  auto last = Clock::now();
+  while (!glfwWindowShouldClose(window->handle())) {
+    glfwPollEvents();
+    for (const std::string& p : dropped) {
+      auto loaded = load_scene(*window, p, ui.log);
+      if (loaded) {
+        adopt(std::move(loaded).value());
+      } else {
+        ui.log.push_back(loaded.error().message());
+      }
+    }
+    dropped.clear();
+    int fb_w = 0, fb_h = 0;
+    glfwGetFramebufferSize(window->handle(), &fb_w, &fb_h);
+    fb_w = std::max(fb_w, 2);
+    fb_h = std::max(fb_h, 1);
+    // The 3D view sits right of the panel column, so the model is framed where it can be seen.
+    const int view_x = std::min(kPanelColumn, fb_w / 2), view_w = fb_w - view_x;
+    const float aspect = static_cast<float>(view_w) / static_cast<float>(fb_h);
+
+    const auto now = Clock::now();
+    const float dt = std::min(std::chrono::duration<float>(now - last).count(), 0.1f);
+    last = now;
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    const ImGuiIO& io = ImGui::GetIO();
+
+    if (scene) {
+      const auto t0 = Clock::now();
+      if (scene->controller && scene->controller->track_count() > 0) {
+        // Screenshot runs step a fixed 1/30 s so the picture does not depend on the machine.
+        const float step = !options.screenshot_path.empty() ? 1.0f / 30.0f : dt;
+        // The global speed scales time (>= 0); tracks play backwards with a negative track speed.
+        if (ui.playing || ui.step) ANIMA_CHECK(scene->controller->update(step * ui.speed));
+        ui.step = false;
+      }
+      ANIMA_CHECK(pose_scene(*scene));
+      ui.update_ms = ms_since(t0);
+      if (needs_frame) {
+        if (auto b = render::posed_bounds(scene->asset, scene->model)) orbit.frame(*b, aspect);
+        needs_frame = false;
+      }
+      // Camera: left drag orbits, right / middle drag pans, the wheel zooms, F frames.
+      if (!io.WantCaptureMouse) {
+        if (io.MouseDown[0]) {
+          orbit.yaw -= io.MouseDelta.x * 0.01f;
+          orbit.pitch = std::clamp(orbit.pitch + io.MouseDelta.y * 0.01f, -1.5f, 1.5f);
+        }
+        if (io.MouseDown[1] || io.MouseDown[2]) {
+          const render::Camera c = orbit.camera();
+          const vec3 fwd = glm::normalize(c.target - c.eye);
+          const vec3 right = glm::normalize(glm::cross(fwd, vec3(0, 1, 0)));
+          const vec3 up = glm::cross(right, fwd);
+          const float k = orbit.distance * 0.0015f;
+          orbit.target += (-io.MouseDelta.x * right + io.MouseDelta.y * up) * k;
+        }
+        if (io.MouseWheel != 0.0f) orbit.distance *= std::pow(0.9f, io.MouseWheel);
+      }
+      if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_F)) {
+        if (auto b = render::posed_bounds(scene->asset, scene->model)) orbit.frame(*b, aspect);
+      }
+    }
+    if (ImGui::IsKeyPressed(GLFW_KEY_F12)) ui.screenshot = true;
+    panels(scene.get(), ui, *window, orbit, aspect);
+    ImGui::Render();
+
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, fb_w, fb_h);
+    glDisable(GL_FRAMEBUFFER_SRGB);
+    glClearColor(0.12f, 0.12f, 0.14f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    if (scene) {
+      const auto t0 = Clock::now();
+      render::SceneRenderer& r = *scene->renderer;
+      if (r.options().width != view_w || r.options().height != fb_h) ANIMA_CHECK(r.resize(view_w, fb_h));
+      ANIMA_CHECK(r.draw(orbit.camera()));
+      ANIMA_CHECK(r.present(0, view_x, 0));
+      ui.render_ms = ms_since(t0);
+    }
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    glViewport(0, 0, fb_w, fb_h);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    ++frame;
+    const bool final_shot = !options.screenshot_path.empty() && frame >= options.after_frames;
+    if (ui.screenshot || final_shot) {
+      std::filesystem::path out = options.screenshot_path;
+      if (out.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "anima-screenshot-%d.png", frame);
+        out = name;
+      }
+      ANIMA_CHECK(write_screenshot(fb_w, fb_h, out));
+      ui.log.push_back("screenshot: " + out.string());
+      ui.screenshot = false;
+    }
+    glfwSwapBuffers(window->handle());
+    if (final_shot) break;
+  }
+  return ok();
+}
+
+}  // namespace anima::viewer
