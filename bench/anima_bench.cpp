@@ -247,7 +247,8 @@ void BM_pipeline_batch(benchmark::State& state) {
   state.counters["threads"] = threads;
 }
 
-// Skinning one mesh: 0 reference skin::LinearSkinningJob, 1 runtime SSE2, 2 runtime SSE2 + TBB.
+// Skinning one mesh (positions + normals): 0 reference skin::LinearSkinningJob, 1 runtime best
+// path (AVX2 + FMA where the CPU has it), 2 best + TBB, 3 runtime SSE2.
 void BM_skinning(benchmark::State& state) {
   static std::optional<Asset> cesium_asset = load("gltf/CesiumMan.gltf");
   static Asset humanoid = [] {
@@ -270,6 +271,7 @@ void BM_skinning(benchmark::State& state) {
   const int mode = static_cast<int>(state.range(1));
   runtime::SkinningOptions opt;
   opt.parallel = mode == 2;
+  if (mode == 3) opt.path = runtime::SimdPath::kSse2;
   for (auto _ : state) {
     if (mode == 0) benchmark::DoNotOptimize(job.run());
     else benchmark::DoNotOptimize(runtime::skin_linear(job, opt));
@@ -277,8 +279,10 @@ void BM_skinning(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.vertex_count()));
   state.counters["vertices"] = static_cast<double>(m.vertex_count());
+  state.counters["influences"] = static_cast<double>(m.influences_per_vertex);
+  const std::string path = runtime::to_string(runtime::resolve(opt.path));
   state.SetLabel(std::string(state.range(0) == 0 ? "procedural humanoid" : "CesiumMan") +
-                 (mode == 0 ? " reference" : mode == 1 ? " sse2" : " sse2+tbb"));
+                 (mode == 0 ? " reference" : mode == 2 ? " " + path + "+tbb" : " " + path));
 }
 
 // rig 0 = pab, 1 = CesiumMan; n characters per iteration; path (kPaths); raw 1 = raw clips
@@ -287,7 +291,7 @@ BENCHMARK(BM_pipeline_forward)->ArgNames({"rig", "n", "path", "raw"})->ArgsProdu
 BENCHMARK(BM_pipeline_random)->ArgNames({"rig", "n", "path", "raw"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1, 2}, {0, 1}});
 BENCHMARK(BM_pipeline_stage)->ArgNames({"rig", "stage"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}});
 BENCHMARK(BM_pipeline_batch)->ArgNames({"rig", "threads"})->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->UseRealTime();
-BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->Args({0, 0})->Args({0, 1})->Args({0, 2})->Args({1, 0})->Args({1, 1})->Args({1, 2})->UseRealTime();
+BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->UseRealTime();
 
 }  // namespace
 

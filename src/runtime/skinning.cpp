@@ -99,7 +99,94 @@ void skin_range_sse2(const skin::LinearSkinningJob& job, std::size_t begin, std:
 }
 #endif
 
+#if ANIMA_RUNTIME_HAS_AVX2
+ANIMA_TARGET_AVX2 inline __m128 cross3_avx(__m128 a, __m128 b) {
+  const __m128 a_yzx = _mm_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1));
+  const __m128 b_yzx = _mm_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+  const __m128 c = _mm_fmsub_ps(a, b_yzx, _mm_mul_ps(a_yzx, b));
+  return _mm_shuffle_ps(c, c, _MM_SHUFFLE(3, 0, 2, 1));
+}
+// Two cross products at once: (a.lo x b.lo | a.hi x b.hi).
+ANIMA_TARGET_AVX2 inline __m256 cross3x2(__m256 a, __m256 b) {
+  const __m256 a_yzx = _mm256_shuffle_ps(a, a, _MM_SHUFFLE(3, 0, 2, 1));
+  const __m256 b_yzx = _mm256_shuffle_ps(b, b, _MM_SHUFFLE(3, 0, 2, 1));
+  const __m256 c = _mm256_fmsub_ps(a, b_yzx, _mm256_mul_ps(a_yzx, b));
+  return _mm256_shuffle_ps(c, c, _MM_SHUFFLE(3, 0, 2, 1));
+}
+// v / |v| (xyz), or `fallback` when v is zero. rsqrt + one Newton step (about 23 bits).
+ANIMA_TARGET_AVX2 inline __m128 normalize3(__m128 v, __m128 fallback) {
+  const __m128 len2 = _mm_dp_ps(v, v, 0x7F);
+  const __m128 e = _mm_rsqrt_ps(len2);
+  const __m128 inv = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), e), _mm_fnmadd_ps(_mm_mul_ps(len2, e), e, _mm_set1_ps(3.0f)));
+  return _mm_blendv_ps(fallback, _mm_mul_ps(v, inv), _mm_cmpgt_ps(len2, _mm_set1_ps(1e-30f)));
+}
+// xyz of v into out; lane 3 is written too when `spare` (the next vec3 of the same range follows).
+ANIMA_TARGET_AVX2 inline void put3(vec3& out, __m128 v, bool spare) {
+  if (spare) {
+    _mm_storeu_ps(&out.x, v);
+  } else {
+    _mm_storel_pi(reinterpret_cast<__m64*>(&out.x), v);
+    _mm_store_ss(&out.z, _mm_movehl_ps(v, v));
+  }
+}
+
+// AVX2 + FMA: the blended matrix as two 256-bit registers (columns 0|1 and 2|3), two FMAs per
+// influence; influences with weight 0 are multiplied in (branch-free; indices past the palette
+// count as weight 0 at joint 0). N > 0: a compile-time influence count (the common 4).
+template <int N>
+ANIMA_TARGET_AVX2 void skin_range_avx2(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end) {
+  const std::uint32_t palette_size = static_cast<std::uint32_t>(job.palette.size());
+  const std::uint32_t inf = N > 0 ? std::uint32_t(N) : job.influences;
+  const bool do_normals = !job.out_normals.empty();
+  const bool do_tangents = !job.out_tangents.empty();
+  const float* pal = &job.palette[0][0][0];
+  const float* weights = job.weights.data();
+  const std::uint16_t* joints = job.joints.data();
+  for (std::size_t v = begin; v < end; ++v) {
+    __m256 m01 = _mm256_setzero_ps(), m23 = _mm256_setzero_ps();
+    const std::size_t base = v * inf;
+    for (std::uint32_t i = 0; i < inf; ++i) {
+      const std::uint32_t j = joints[base + i];
+      const bool inside = j < palette_size;
+      const float* m = pal + 16 * static_cast<std::size_t>(inside ? j : 0u);
+      const __m256 w = _mm256_set1_ps(inside ? weights[base + i] : 0.0f);
+      m01 = _mm256_fmadd_ps(_mm256_loadu_ps(m), w, m01);
+      m23 = _mm256_fmadd_ps(_mm256_loadu_ps(m + 8), w, m23);
+    }
+    const __m128 c0 = _mm256_castps256_ps128(m01), c1 = _mm256_extractf128_ps(m01, 1);
+    const __m128 c2 = _mm256_castps256_ps128(m23), c3 = _mm256_extractf128_ps(m23, 1);
+    const bool spare = v + 1 < end;
+    const float* p = &job.in_positions[v].x;
+    const __m128 pos = _mm_fmadd_ps(c0, _mm_broadcast_ss(p), _mm_fmadd_ps(c1, _mm_broadcast_ss(p + 1), _mm_fmadd_ps(c2, _mm_broadcast_ss(p + 2), c3)));
+    put3(job.out_positions[v], pos, spare);
+    if (do_normals) {
+      // Cofactor columns c1 x c2, c2 x c0 (two at once), c0 x c1.
+      const __m256 k01 = cross3x2(_mm256_set_m128(c2, c1), _mm256_set_m128(c0, c2));
+      const __m128 k0 = _mm256_castps256_ps128(k01), k1 = _mm256_extractf128_ps(k01, 1), k2 = cross3_avx(c0, c1);
+      const float* n = &job.in_normals[v].x;
+      const __m128 nrm = _mm_fmadd_ps(k0, _mm_broadcast_ss(n), _mm_fmadd_ps(k1, _mm_broadcast_ss(n + 1), _mm_mul_ps(k2, _mm_broadcast_ss(n + 2))));
+      const __m128 in = _mm_setr_ps(n[0], n[1], n[2], 0.0f);
+      put3(job.out_normals[v], normalize3(nrm, in), spare);
+    }
+    if (do_tangents) {
+      const vec4& tin = job.in_tangents[v];
+      const __m128 t = _mm_fmadd_ps(c0, _mm_set1_ps(tin.x), _mm_fmadd_ps(c1, _mm_set1_ps(tin.y), _mm_mul_ps(c2, _mm_set1_ps(tin.z))));
+      const __m128 r = normalize3(t, _mm_setr_ps(tin.x, tin.y, tin.z, 0.0f));
+      alignas(16) float f[4];
+      _mm_store_ps(f, r);
+      job.out_tangents[v] = vec4(f[0], f[1], f[2], tin.w);
+    }
+  }
+}
+#endif
+
 void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path) {
+#if ANIMA_RUNTIME_HAS_AVX2
+  if (path == SimdPath::kAvx2) {
+    if (job.influences == 4) return skin_range_avx2<4>(job, begin, end);
+    return skin_range_avx2<0>(job, begin, end);
+  }
+#endif
 #if ANIMA_RUNTIME_HAS_SSE2
   if (simd::is_sse2(path)) return skin_range_sse2(job, begin, end);
 #endif

@@ -427,7 +427,8 @@ void check_skinning(const Asset& a, const char* label) {
       ASSERT_TRUE(skin::make_skinning_job(m, palette, p_ref, n_ref).run().has_value());
       for (const runtime::SkinningOptions& o :
            {runtime::SkinningOptions{SimdPath::kScalar, false, 2048}, runtime::SkinningOptions{SimdPath::kSse2, false, 2048},
-            runtime::SkinningOptions{SimdPath::kSse2, true, 256}, runtime::SkinningOptions{SimdPath::kScalar, true, 100}}) {
+            runtime::SkinningOptions{SimdPath::kSse2, true, 256}, runtime::SkinningOptions{SimdPath::kScalar, true, 100},
+            runtime::SkinningOptions{SimdPath::kAvx2, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx2, true, 300}}) {
         std::fill(p.begin(), p.end(), vec3(1e9f));
         ASSERT_TRUE(runtime::skin_linear(skin::make_skinning_job(m, palette, p, nn), o).has_value());
         float worst = 0.0f;
