@@ -285,6 +285,46 @@ void BM_skinning(benchmark::State& state) {
                  (mode == 0 ? " reference" : mode == 2 ? " " + path + "+tbb" : " " + path));
 }
 
+// Dual-quaternion skinning of the same meshes (positions + normals): 0 reference
+// skin::DualQuatSkinningJob, 1 runtime best path, 2 best + TBB. Compare with BM_skinning's LBS
+// in the same run (issue 4: DQS at most 1.3x the cost of LBS).
+void BM_skinning_dq(benchmark::State& state) {
+  static std::optional<Asset> cesium_asset = load("gltf/CesiumMan.gltf");
+  static Asset humanoid = [] {
+    auto h = procedural::make_humanoid({});
+    if (!h) std::exit(1);
+    return std::move(h).value();
+  }();
+  const Asset* a = state.range(0) == 0 ? &humanoid : (cesium_asset ? &*cesium_asset : nullptr);
+  if (!a || a->meshes.empty() || a->clips.empty()) return state.SkipWithError("asset unavailable");
+  const SkinnedMesh& m = a->meshes[0];
+  const std::size_t n = a->skeleton.joint_count();
+  std::vector<Transform> local(n);
+  std::vector<mat4> model(n), palette(n);
+  std::vector<skin::DualQuatBone> bones(n);
+  runtime::SamplingContext ctx(a->clips[0]);
+  (void)runtime::sample(a->clips[0], a->skeleton, 0.4f * a->clips[0].duration_s, ctx, local);
+  (void)skeleton::local_to_model(a->skeleton, local, model);
+  (void)skin::build_palette(model, m.inverse_bind, palette);
+  (void)skin::build_dual_quat_palette(palette, bones);
+  std::vector<vec3> pos(m.vertex_count()), nrm(m.vertex_count());
+  const skin::DualQuatSkinningJob job{bones, m.influences_per_vertex, m.joints, m.weights, m.positions, m.normals, {}, pos, nrm, {}};
+  const int mode = static_cast<int>(state.range(1));
+  runtime::SkinningOptions opt;
+  opt.parallel = mode == 2;
+  for (auto _ : state) {
+    if (mode == 0) benchmark::DoNotOptimize(job.run());
+    else benchmark::DoNotOptimize(runtime::skin_dual_quat(job, opt));
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.vertex_count()));
+  state.counters["vertices"] = static_cast<double>(m.vertex_count());
+  state.counters["influences"] = static_cast<double>(m.influences_per_vertex);
+  const std::string path = runtime::to_string(runtime::resolve(opt.path));
+  state.SetLabel(std::string(state.range(0) == 0 ? "procedural humanoid" : "CesiumMan") +
+                 (mode == 0 ? " DQS reference" : mode == 2 ? " DQS " + path + "+tbb" : " DQS " + path));
+}
+
 // rig 0 = pab, 1 = CesiumMan; n characters per iteration; path (kPaths); raw 1 = raw clips
 // through cursor contexts instead of the packed clips.
 BENCHMARK(BM_pipeline_forward)->ArgNames({"rig", "n", "path", "raw"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1, 2}, {0, 1}});
@@ -292,6 +332,7 @@ BENCHMARK(BM_pipeline_random)->ArgNames({"rig", "n", "path", "raw"})->ArgsProduc
 BENCHMARK(BM_pipeline_stage)->ArgNames({"rig", "stage"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}});
 BENCHMARK(BM_pipeline_batch)->ArgNames({"rig", "threads"})->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->UseRealTime();
 BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->UseRealTime();
+BENCHMARK(BM_skinning_dq)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2}})->UseRealTime();
 
 }  // namespace
 

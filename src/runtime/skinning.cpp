@@ -180,6 +180,119 @@ ANIMA_TARGET_AVX2 void skin_range_avx2(const skin::LinearSkinningJob& job, std::
 }
 #endif
 
+#if ANIMA_RUNTIME_HAS_AVX2
+// q.xyz x (q.xyz x v + q.w v) * 2 + v: v rotated by the unit quaternion q (x, y, z, w lanes).
+ANIMA_TARGET_AVX2 inline __m128 rotate_q(__m128 q, __m128 v) {
+  const __m128 qw = _mm_shuffle_ps(q, q, _MM_SHUFFLE(3, 3, 3, 3));
+  const __m128 t = _mm_fmadd_ps(qw, v, cross3_avx(q, v));
+  return _mm_fmadd_ps(_mm_set1_ps(2.0f), cross3_avx(q, t), v);
+}
+
+// Dual-quaternion skinning of a rigid palette (every bone's scale part is the identity). Per
+// vertex the real parts of the influences are transposed so that their dots with the pivot
+// (the first influence with weight) come out of four FMAs at once; the signed weights then scale
+// (real | dual) with one 256-bit FMA each. Zero weights are multiplied in (branch-free).
+template <int N>
+ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+  static_assert(sizeof(skin::DualQuat) == 32, "real and dual quaternions back to back");
+  const std::uint32_t palette_size = static_cast<std::uint32_t>(job.palette.size());
+  const std::uint32_t inf = N > 0 ? std::uint32_t(N) : job.influences;
+  const bool do_normals = !job.out_normals.empty();
+  const bool do_tangents = !job.out_tangents.empty();
+  const float* weights = job.weights.data();
+  const std::uint16_t* joints = job.joints.data();
+  const float* pal = &job.palette[0].dq.real.x;
+  constexpr std::size_t kStride = sizeof(skin::DualQuatBone) / sizeof(float);
+  for (std::size_t v = begin; v < end; ++v) {
+    const std::size_t base = v * inf;
+    // The pivot: the first influence with weight (weights are usually sorted: influence 0).
+    std::uint32_t first = 0;
+    while (first < inf && !(weights[base + first] != 0.0f && joints[base + first] < palette_size)) ++first;
+    const bool spare = v + 1 < end;
+    if (first == inf) {  // no influence: the vertex stays where it is
+      job.out_positions[v] = job.in_positions[v];
+      if (do_normals) job.out_normals[v] = job.in_normals[v];
+      if (do_tangents) job.out_tangents[v] = job.in_tangents[v];
+      continue;
+    }
+    const __m128 pivot = _mm_loadu_ps(pal + kStride * joints[base + first]);
+    __m256 acc = _mm256_setzero_ps();
+    for (std::uint32_t i0 = 0; i0 < inf; i0 += 4) {
+      const float* b[4];
+      alignas(16) float w[4];
+      for (std::uint32_t k = 0; k < 4; ++k) {
+        const std::uint32_t i = i0 + k;
+        const bool ok_i = i < inf && joints[base + (i < inf ? i : 0)] < palette_size;
+        b[k] = pal + kStride * (ok_i ? joints[base + i] : 0u);
+        w[k] = ok_i ? weights[base + i] : 0.0f;
+      }
+      __m128 r0 = _mm_loadu_ps(b[0]), r1 = _mm_loadu_ps(b[1]), r2 = _mm_loadu_ps(b[2]), r3 = _mm_loadu_ps(b[3]);
+      __m128 x = r0, y = r1, z = r2, ww = r3;
+      _MM_TRANSPOSE4_PS(x, y, z, ww);
+      const __m128 dots = _mm_fmadd_ps(_mm_shuffle_ps(pivot, pivot, 0x00), x,
+                                       _mm_fmadd_ps(_mm_shuffle_ps(pivot, pivot, 0x55), y,
+                                                    _mm_fmadd_ps(_mm_shuffle_ps(pivot, pivot, 0xAA), z,
+                                                                 _mm_mul_ps(_mm_shuffle_ps(pivot, pivot, 0xFF), ww))));
+      const __m128 signed_w = _mm_xor_ps(_mm_load_ps(w), _mm_and_ps(_mm_cmplt_ps(dots, _mm_setzero_ps()), _mm_set1_ps(-0.0f)));
+      const __m256 sw = _mm256_set_m128(signed_w, signed_w);
+      acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[0]), _mm256_permute_ps(sw, 0x00), acc);
+      acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[1]), _mm256_permute_ps(sw, 0x55), acc);
+      acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[2]), _mm256_permute_ps(sw, 0xAA), acc);
+      acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[3]), _mm256_permute_ps(sw, 0xFF), acc);
+    }
+    __m128 r = _mm256_castps256_ps128(acc), d = _mm256_extractf128_ps(acc, 1);
+    const __m128 len2 = _mm_dp_ps(r, r, 0xFF);
+    const __m128 e = _mm_rsqrt_ps(len2);
+    const __m128 inv = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), e), _mm_fnmadd_ps(_mm_mul_ps(len2, e), e, _mm_set1_ps(3.0f)));
+    r = _mm_mul_ps(r, inv);
+    d = _mm_mul_ps(d, inv);
+    // t = 2 (r.w d.xyz - d.w r.xyz + r.xyz x d.xyz)
+    const __m128 rw = _mm_shuffle_ps(r, r, _MM_SHUFFLE(3, 3, 3, 3)), dw = _mm_shuffle_ps(d, d, _MM_SHUFFLE(3, 3, 3, 3));
+    const __m128 t = _mm_mul_ps(_mm_set1_ps(2.0f), _mm_add_ps(_mm_fmsub_ps(rw, d, _mm_mul_ps(dw, r)), cross3_avx(r, d)));
+    const float* p = &job.in_positions[v].x;
+    const __m128 pin = _mm_setr_ps(p[0], p[1], p[2], 0.0f);
+    put3(job.out_positions[v], _mm_add_ps(rotate_q(r, pin), t), spare);
+    if (do_normals) {
+      const float* n = &job.in_normals[v].x;
+      put3(job.out_normals[v], rotate_q(r, _mm_setr_ps(n[0], n[1], n[2], 0.0f)), spare);
+    }
+    if (do_tangents) {
+      const vec4& tin = job.in_tangents[v];
+      alignas(16) float f[4];
+      _mm_store_ps(f, rotate_q(r, _mm_setr_ps(tin.x, tin.y, tin.z, 0.0f)));
+      job.out_tangents[v] = vec4(f[0], f[1], f[2], tin.w);
+    }
+  }
+}
+#endif
+
+// Whether every bone's scale/shear part is the identity (the rigid fast path applies).
+bool rigid_palette(std::span<const skin::DualQuatBone> palette) {
+  for (const skin::DualQuatBone& b : palette)
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r)
+        if (std::abs(b.scale[c][r] - (c == r ? 1.0f : 0.0f)) > 1e-6f) return false;
+  return true;
+}
+
+skin::DualQuatSkinningJob sub_job(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+  skin::DualQuatSkinningJob s = job;
+  const std::size_t count = end - begin, inf = job.influences;
+  s.joints = job.joints.subspan(begin * inf, count * inf);
+  s.weights = job.weights.subspan(begin * inf, count * inf);
+  s.in_positions = job.in_positions.subspan(begin, count);
+  s.out_positions = job.out_positions.subspan(begin, count);
+  if (!job.out_normals.empty()) {
+    s.in_normals = job.in_normals.subspan(begin, count);
+    s.out_normals = job.out_normals.subspan(begin, count);
+  }
+  if (!job.out_tangents.empty()) {
+    s.in_tangents = job.in_tangents.subspan(begin, count);
+    s.out_tangents = job.out_tangents.subspan(begin, count);
+  }
+  return s;
+}
+
 void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path) {
 #if ANIMA_RUNTIME_HAS_AVX2
   if (path == SimdPath::kAvx2) {
@@ -214,6 +327,27 @@ Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& op
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, options.grain == 0 ? 1 : options.grain),
                     [&](const tbb::blocked_range<std::size_t>& r) { skin_range(job, r.begin(), r.end(), path); });
+  return ok();
+}
+
+Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOptions& options) {
+  ANIMA_CHECK(job.validate());
+  const SimdPath path = resolve(options.path);
+  const std::size_t n = job.in_positions.size();
+  const bool fast = path == SimdPath::kAvx2 && rigid_palette(job.palette);
+  auto range = [&](std::size_t b, std::size_t e) {
+#if ANIMA_RUNTIME_HAS_AVX2
+    if (fast) return job.influences == 4 ? skin_dq_range_avx2<4>(job, b, e) : skin_dq_range_avx2<0>(job, b, e);
+#endif
+    (void)sub_job(job, b, e).run();  // validated already: cannot fail
+  };
+  (void)fast;
+  if (!options.parallel || n <= options.grain) {
+    range(0, n);
+    return ok();
+  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, options.grain == 0 ? 1 : options.grain),
+                    [&](const tbb::blocked_range<std::size_t>& r) { range(r.begin(), r.end()); });
   return ok();
 }
 

@@ -448,6 +448,55 @@ void check_skinning(const Asset& a, const char* label) {
   EXPECT_FALSE(runtime::skin_linear(skin::make_skinning_job(m, palette, too_small)).has_value());
 }
 
+void check_dq_skinning(const Asset& a, const char* label) {
+  SCOPED_TRACE(label);
+  const std::size_t n = a.skeleton.joint_count();
+  std::vector<Transform> local(n);
+  std::vector<mat4> model(n), palette(n);
+  std::vector<skin::DualQuatBone> bones(n);
+  runtime::SamplingContext ctx(a.clips[0]);
+  for (float t : {0.0f, 0.37f * a.clips[0].duration_s, 0.81f * a.clips[0].duration_s}) {
+    ASSERT_TRUE(runtime::sample(a.clips[0], a.skeleton, t, ctx, local).has_value());
+    ASSERT_TRUE(skeleton::local_to_model(a.skeleton, local, model).has_value());
+    for (const SkinnedMesh& m : a.meshes) {
+      ASSERT_TRUE(skin::build_palette(model, m.inverse_bind, palette).has_value());
+      ASSERT_TRUE(skin::build_dual_quat_palette(palette, bones).has_value());
+      const std::size_t v = m.vertex_count();
+      std::vector<vec3> p_ref(v), n_ref(v), p(v), nn(v);
+      std::vector<vec3> in_n = m.normals.empty() ? std::vector<vec3>(v, vec3(0, 1, 0)) : m.normals;
+      const skin::DualQuatSkinningJob ref{bones, m.influences_per_vertex, m.joints, m.weights, m.positions, in_n, {}, p_ref, n_ref, {}};
+      ASSERT_TRUE(ref.run().has_value());
+      for (const runtime::SkinningOptions& o :
+           {runtime::SkinningOptions{SimdPath::kScalar, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx2, false, 2048},
+            runtime::SkinningOptions{SimdPath::kAvx2, true, 300}}) {
+        std::fill(p.begin(), p.end(), vec3(1e9f));
+        skin::DualQuatSkinningJob job = ref;
+        job.out_positions = p;
+        job.out_normals = nn;
+        ASSERT_TRUE(runtime::skin_dual_quat(job, o).has_value());
+        float worst = 0.0f;
+        for (std::size_t i = 0; i < v; ++i)
+          for (int k = 0; k < 3; ++k) {
+            worst = std::max(worst, rel_diff(p[i][k], p_ref[i][k]));
+            worst = std::max(worst, std::abs(nn[i][k] - n_ref[i][k]));
+          }
+        EXPECT_LE(worst, 1e-5f) << runtime::to_string(runtime::resolve(o.path)) << (o.parallel ? " parallel" : "");
+      }
+    }
+  }
+}
+
+TEST(RuntimeSkinning, DualQuaternionSimdMatchesReference) {
+  auto h = procedural::make_humanoid({.height_m = 1.8f, .mesh_detail = 1});
+  ASSERT_TRUE(h.has_value());
+  check_dq_skinning(*h, "procedural humanoid");
+  if (const Asset* c = load_cached("gltf/CesiumMan.gltf")) check_dq_skinning(*c, "CesiumMan");
+  // A scaled palette takes the reference path and still matches.
+  Asset scaled = *h;
+  for (mat4& ib : scaled.meshes[0].inverse_bind) ib = glm::scale(ib, vec3(1.0f, 1.3f, 0.8f));
+  check_dq_skinning(scaled, "procedural humanoid, non-uniform scale");
+}
+
 TEST(RuntimeSkinning, SimdAndThreadedMatchReference) {
   auto h = procedural::make_humanoid({.height_m = 1.8f, .mesh_detail = 1});
   ASSERT_TRUE(h.has_value());

@@ -8,6 +8,7 @@
 //   local_to_model_soa      SoA locals -> model matrices
 //   build_palette           model * inverse bind
 //   skin_linear             SIMD linear-blend skinning, optionally multithreaded (TBB)
+//   skin_dual_quat          SIMD dual-quaternion skinning (rigid palettes), optionally multithreaded
 //
 // Every SIMD job has a scalar reference path (SimdPath::kScalar) that the tests compare against.
 // Nothing here allocates except SamplingContext::bind (once per instance and clip).
@@ -146,6 +147,12 @@ struct SkinningOptions {
   std::size_t grain = 2048;
 };
 Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& options = {});
+
+// Dual-quaternion skinning, same contract and results (within 1e-5) as
+// skin::DualQuatSkinningJob::run. kAvx2 runs a SIMD path when the palette is rigid (every
+// bone's scale part the identity, the common case); other palettes and paths run the reference
+// job (over TBB ranges when parallel).
+Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOptions& options = {});
 
 // A clip authored for another skeleton (same joint names up to spaces: "Bip01 HeadNub" ==
 // "Bip01HeadNub"), re-indexed for `target`. Target joints the clip does not animate get empty
