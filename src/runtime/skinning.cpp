@@ -12,9 +12,11 @@
 namespace anima::runtime {
 namespace {
 
-// The reference job restricted to vertices [begin, end).
-skin::LinearSkinningJob sub_job(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end) {
-  skin::LinearSkinningJob s = job;
+// A reference job (LinearSkinningJob or DualQuatSkinningJob: the same streams) restricted to
+// vertices [begin, end).
+template <class Job>
+Job sub_job(const Job& job, std::size_t begin, std::size_t end) {
+  Job s = job;
   const std::size_t count = end - begin, inf = job.influences;
   s.joints = job.joints.subspan(begin * inf, count * inf);
   s.weights = job.weights.subspan(begin * inf, count * inf);
@@ -273,24 +275,6 @@ bool rigid_palette(std::span<const skin::DualQuatBone> palette) {
       for (int r = 0; r < 3; ++r)
         if (std::abs(b.scale[c][r] - (c == r ? 1.0f : 0.0f)) > 1e-6f) return false;
   return true;
-}
-
-skin::DualQuatSkinningJob sub_job(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
-  skin::DualQuatSkinningJob s = job;
-  const std::size_t count = end - begin, inf = job.influences;
-  s.joints = job.joints.subspan(begin * inf, count * inf);
-  s.weights = job.weights.subspan(begin * inf, count * inf);
-  s.in_positions = job.in_positions.subspan(begin, count);
-  s.out_positions = job.out_positions.subspan(begin, count);
-  if (!job.out_normals.empty()) {
-    s.in_normals = job.in_normals.subspan(begin, count);
-    s.out_normals = job.out_normals.subspan(begin, count);
-  }
-  if (!job.out_tangents.empty()) {
-    s.in_tangents = job.in_tangents.subspan(begin, count);
-    s.out_tangents = job.out_tangents.subspan(begin, count);
-  }
-  return s;
 }
 
 void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path) {
