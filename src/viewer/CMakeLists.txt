@@ -22,6 +22,14 @@ if(ANIMA_BUILD_TESTS)
   else()
     add_test(NAME Viewer.ScreenshotUnderXvfb COMMAND viewer_test)
   endif()
-  set_tests_properties(Viewer.ScreenshotUnderXvfb PROPERTIES ENVIRONMENT "ANIMA_ASSETS_DIR=${ANIMA_ASSETS_DIR}"
+  set(viewer_env "ANIMA_ASSETS_DIR=${ANIMA_ASSETS_DIR}")
+  if(ANIMA_SANITIZE)
+    # GLX loads Mesa's DRI driver with dlopen and unloads it at glfwTerminate, so LeakSanitizer
+    # reports the driver's own allocations from an "<unknown module>" that no suppression can
+    # name. Leak checking stays on for every other test (the renderer's included); ASan and
+    # UBSan stay on here.
+    list(APPEND viewer_env "ASAN_OPTIONS=abort_on_error=1:detect_leaks=0")
+  endif()
+  set_tests_properties(Viewer.ScreenshotUnderXvfb PROPERTIES ENVIRONMENT "${viewer_env}"
                        SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]" TIMEOUT 120)
 endif()
