@@ -10,6 +10,7 @@
 #include "anima/core/test_support.h"
 #include "anima/io/io.h"
 #include "anima/procedural/humanoid.h"
+#include "anima/runtime/runtime.h"
 
 namespace anima {
 namespace {
@@ -21,6 +22,50 @@ struct Outcome {
   float rate_hz = 0;
   CompressedClip::Stats stats;
 };
+
+// compress::sample_soa (every path, with and without a context) against compress::sample on every
+// grid frame and every midpoint between two: within 1e-6 relative to max(1, |value|).
+void check_soa_matches_aos(const CompressedClip& c, const Skeleton& skel) {
+  const std::size_t jc = skel.joint_count();
+  std::vector<runtime::SoaTransform> rest(runtime::soa_size(jc)), soa(rest.size());
+  ASSERT_TRUE(runtime::to_soa(skel.rest_pose(), rest).has_value());
+  std::vector<Transform> aos(jc), back(jc);
+  SamplingContext ctx[3];
+  for (auto& x : ctx) x.bind(c);
+  const runtime::SimdPath paths[] = {runtime::SimdPath::kScalar, runtime::SimdPath::kSse2, runtime::SimdPath::kAuto};
+  const std::uint32_t n = c.sample_count();
+  const float rate = c.sample_rate_hz();
+  float worst = 0.0f;
+  for (std::uint32_t i = 0; i < 2 * n; ++i) {
+    const float pos = 0.5f * float(i);
+    const float t = n <= 1 || rate <= 0.0f ? 0.0f : (i == 2 * (n - 1) ? c.duration_s() : pos / rate);
+    ASSERT_TRUE(compress::sample(c, skel, t, aos).has_value());
+    for (int p = 0; p < 6; ++p) {
+      const runtime::SimdPath path = paths[p % 3];
+      if (p < 3) ASSERT_TRUE(compress::sample_soa(c, rest, t, soa, path).has_value());
+      else ASSERT_TRUE(compress::sample_soa(c, rest, t, ctx[p % 3], soa, path).has_value());
+      ASSERT_TRUE(runtime::from_soa(soa, back).has_value());
+      for (std::size_t j = 0; j < jc; ++j) {
+        const float a[10] = {aos[j].translation.x, aos[j].translation.y, aos[j].translation.z, aos[j].rotation.x,
+                             aos[j].rotation.y,    aos[j].rotation.z,    aos[j].rotation.w,    aos[j].scale.x,
+                             aos[j].scale.y,       aos[j].scale.z};
+        const float b[10] = {back[j].translation.x, back[j].translation.y, back[j].translation.z, back[j].rotation.x,
+                             back[j].rotation.y,    back[j].rotation.z,    back[j].rotation.w,    back[j].scale.x,
+                             back[j].scale.y,       back[j].scale.z};
+        for (int k = 0; k < 10; ++k) {
+          const float e = std::abs(a[k] - b[k]) / std::max(1.0f, std::abs(a[k]));
+          worst = std::max(worst, e);
+          ASSERT_LE(e, 1e-6f) << c.name() << " joint " << j << " component " << k << " t " << t << " path "
+                              << runtime::to_string(path) << (p >= 3 ? " with context" : "");
+        }
+      }
+    }
+  }
+  // Padding lanes hold the rest pose's (identity).
+  for (std::size_t l = jc; l < 4 * soa.size(); ++l) EXPECT_EQ(soa.back().qw[l % 4], rest.back().qw[l % 4]);
+  std::printf("[ soa      ] %-10s sample_soa vs sample: max relative difference %.2g over %u times\n",
+              std::string(c.name()).c_str(), double(worst), 2 * n);
+}
 
 // Compresses and checks with the metric (independent of the builder's own bookkeeping).
 Outcome check_clip(const Clip& clip, const Skeleton& skel, float unit_m, float error_cm, CompressedClip* keep = nullptr) {
@@ -51,6 +96,7 @@ Outcome check_clip(const Clip& clip, const Skeleton& skel, float unit_m, float e
               e->max_cm, e->p99_cm, out.seconds, out.stats.default_tracks, out.stats.constant_tracks,
               out.stats.animated_tracks, out.stats.segment_rate_tracks, (unsigned long long)out.stats.kept_keys,
               (unsigned long long)out.stats.grid_keys, out.stats.mean_bits);
+  check_soa_matches_aos(*c, skel);
   if (keep) *keep = std::move(*c);
   return out;
 }
@@ -446,6 +492,9 @@ void check_damage(const CompressedClip& c, const Skeleton& skel, std::initialize
   auto back = CompressedClip::from_bytes(bytes);
   ASSERT_TRUE(back.has_value()) << back.error().message();
   std::vector<Transform> a(skel.joint_count()), b(skel.joint_count());
+  std::vector<runtime::SoaTransform> rest(runtime::soa_size(skel.joint_count())), soa(rest.size());
+  ASSERT_TRUE(runtime::to_soa(skel.rest_pose(), rest).has_value());
+  check_soa_matches_aos(*back, skel);
   for (float t : times) {
     ASSERT_TRUE(compress::sample(c, skel, t, a).has_value());
     ASSERT_TRUE(compress::sample(*back, skel, t, b).has_value());
@@ -464,6 +513,14 @@ void check_damage(const CompressedClip& c, const Skeleton& skel, std::initialize
     }
     for (float t : times) (void)compress::sample(*r, skel, t, a);
     (void)compress::sample(*r, skel, 1e6f, a);
+    SamplingContext ctx;
+    ctx.bind(*r);
+    for (float t : times) {
+      (void)compress::sample_soa(*r, rest, t, soa);
+      (void)compress::sample_soa(*r, rest, t, ctx, soa, runtime::SimdPath::kScalar);
+      (void)compress::sample_soa(*r, rest, t, ctx, soa);
+    }
+    (void)compress::sample_soa(*r, rest, 1e6f, soa);
   }
   EXPECT_GT(rejected, 0u);
   std::printf("[ damage   ] %zu of %zu single-byte flips rejected\n", rejected, bytes.size());
@@ -500,6 +557,59 @@ TEST(CompressedBytes, PerSegmentRatesSurviveDamageChecks) {
   EXPECT_GT(c->stats().segment_rate_tracks, 0u);
   EXPECT_LE(compress::measure_error(t.clip, *c, t.skel)->max_cm, 0.01f);
   check_damage(*c, t.skel, {0.0f, 1.01f, 2.13f, 3.5f, 5.99f});
+}
+
+}  // namespace
+}  // namespace anima
+
+namespace anima {
+namespace {
+
+TEST(CompressSoa, ContextGivesTheSameBitsAndBadInputIsAnError) {
+  // crossarms keeps a quarter of its keys (long intervals); jog under sanitizers (faster to build).
+  ANIMA_REQUIRE_ASSET(p, kSlow ? "fbx/pab/jog.fbx" : "fbx/pab/crossarms.fbx");
+  auto a = io::load(p);
+  ASSERT_TRUE(a.has_value());
+  const Clip& raw = a->clips.at(0);
+  compress::Options o;
+  o.unit_m = a->unit_m;
+  auto c = compress::compress_clip(raw, a->skeleton, o);
+  ASSERT_TRUE(c.has_value());
+  const std::size_t groups = runtime::soa_size(a->skeleton.joint_count());
+  std::vector<runtime::SoaTransform> rest(groups), plain(groups), cached(groups);
+  ASSERT_TRUE(runtime::to_soa(a->skeleton.rest_pose(), rest).has_value());
+  SamplingContext ctx;
+  EXPECT_FALSE(compress::sample_soa(*c, rest, 0.0f, ctx, cached).has_value());  // unbound
+  ctx.bind(*c);
+  std::vector<float> times;
+  for (int i = 0; i <= 600; ++i) times.push_back(raw.duration_s * float(i) / 600.0f);  // forward
+  for (int i = 600; i >= 0; --i) times.push_back(raw.duration_s * float(i) / 600.0f);  // backward
+  std::uint32_t seed = 11;
+  for (int i = 0; i < 300; ++i) {
+    seed = seed * 1664525u + 1013904223u;
+    times.push_back(raw.duration_s * float(seed >> 8) / float(1u << 24));
+  }
+  times.push_back(-1.0f);
+  times.push_back(raw.duration_s + 1.0f);
+  times.push_back(std::numeric_limits<float>::quiet_NaN());
+  for (float t : times) {
+    ASSERT_TRUE(compress::sample_soa(*c, rest, t, plain).has_value());
+    ASSERT_TRUE(compress::sample_soa(*c, rest, t, ctx, cached).has_value());
+    ASSERT_EQ(std::memcmp(plain.data(), cached.data(), groups * sizeof(runtime::SoaTransform)), 0) << "t " << t;
+  }
+  // Sizes, empty clips and contexts bound elsewhere are refused.
+  std::vector<runtime::SoaTransform> short_out(groups - 1);
+  EXPECT_FALSE(compress::sample_soa(*c, rest, 0.0f, short_out).has_value());
+  EXPECT_FALSE(compress::sample_soa(*c, short_out, 0.0f, plain).has_value());
+  EXPECT_FALSE(compress::sample_soa(CompressedClip{}, rest, 0.0f, plain).has_value());
+  auto c2 = CompressedClip::from_bytes(c->bytes());  // a copy: another clip for the context
+  ASSERT_TRUE(c2.has_value());
+  EXPECT_FALSE(compress::sample_soa(*c2, rest, 0.1f, ctx, cached).has_value());
+  // A moved clip keeps its plan (and the context stays bound to it).
+  CompressedClip moved = std::move(*c);
+  EXPECT_TRUE(compress::sample_soa(moved, rest, 0.1f, ctx, cached).has_value());
+  EXPECT_TRUE(compress::sample_soa(*c2, rest, 0.1f, plain).has_value());
+  EXPECT_EQ(std::memcmp(plain.data(), cached.data(), groups * sizeof(runtime::SoaTransform)), 0);
 }
 
 }  // namespace

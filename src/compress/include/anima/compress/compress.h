@@ -26,6 +26,8 @@
 //             byte per segment, plus per 64 frames the bit offset of the first key, so a key is
 //             still found in constant time): quiet stretches of a long take use fewer bits.
 //             Between kept keys: lerp, rotations nlerp (shortest path).
+// compress::sample decodes into Transforms (the reference); compress::sample_soa decodes into
+// runtime::SoaTransform groups through a per-clip decode plan, four tracks at a time with SSE2.
 // Only joint tracks are compressed: morph-weight tracks are not part of a CompressedClip.
 // The builder picks per track the cheapest form it can verify against the bound, joint by joint
 // from the root down, measuring each choice on the joint's whole subtree with the already
@@ -43,6 +45,7 @@
 
 #include "anima/clip/clip.h"
 #include "anima/core/result.h"
+#include "anima/runtime/runtime.h"
 #include "anima/skeleton/skeleton.h"
 
 namespace anima {
@@ -78,12 +81,22 @@ class CompressedClip {
   // bitsets and ranks, the key stream's length. On success the clip owns a copy.
   static Result<CompressedClip> from_bytes(std::span<const std::uint8_t> bytes);
 
-  // Internal: wraps a block made by the builder (its layout is private to compress.cpp).
+  // Internal: wraps a block made by the builder (its layout is private to compress.cpp) and
+  // builds the decode plan (per-track table pointers and stream offsets, per SoA group and channel
+  // the animated tracks in batches of four with their ranges, the constant values) that sample_soa
+  // reads instead of walking the block.
   static CompressedClip adopt(std::unique_ptr<std::uint8_t[]> data, std::size_t size);
 
+  struct Plan;  // internal to compress.cpp
+  const Plan* plan() const { return plan_.get(); }
+
  private:
+  struct PlanDeleter {
+    void operator()(const Plan* p) const;
+  };
   std::unique_ptr<std::uint8_t[]> data_;
   std::size_t size_ = 0;
+  std::unique_ptr<const Plan, PlanDeleter> plan_;
 };
 
 // Per-instance sampling state for one compressed clip: for every animated track the two kept
@@ -103,9 +116,19 @@ class SamplingContext {
   // Internal to compress::sample.
   std::span<Cursor> cursors() { return cursors_; }
 
+  // The same cache for compress::sample_soa, laid out as SoA lanes: one per batch of four animated
+  // tracks the sampler decodes together; components x, y, z (, w) by lane. k0 == k1: none cached.
+  struct alignas(16) LaneCache {
+    float v0[4][4], v1[4][4];
+    std::int32_t k0[4], k1[4];
+  };
+  // Internal to compress::sample_soa.
+  std::span<LaneCache> lane_caches() { return lanes_; }
+
  private:
   const std::uint8_t* clip_ = nullptr;
   std::vector<Cursor> cursors_;
+  std::vector<LaneCache> lanes_;
 };
 
 namespace compress {
@@ -128,6 +151,18 @@ Status sample(const CompressedClip& clip, const Skeleton& skeleton, float time_s
 // Same result, bit for bit, using and updating `context` (bound to `clip`, else an Error).
 Status sample(const CompressedClip& clip, const Skeleton& skeleton, float time_s, SamplingContext& context,
               std::span<Transform> out_local);
+
+// Local pose at time t decoded straight into SoA groups (lane l of group g is joint 4 g + l), as
+// runtime::sample_soa and compress::sample_packed write them, so blend_soa / local_to_model_soa run
+// on it unchanged. `rest` is the skeleton's rest pose in SoA form (runtime::to_soa; it supplies the
+// default tracks and the padding lanes); rest and out have soa_size(joint_count) groups. Equal to
+// compress::sample within 1e-6 (kScalar and kSse2 alike; kAvx2 runs the SSE2 path). No allocation.
+Status sample_soa(const CompressedClip& clip, std::span<const runtime::SoaTransform> rest, float time_s,
+                  std::span<runtime::SoaTransform> out, runtime::SimdPath path = runtime::SimdPath::kAuto);
+// Same, using and updating `context` (bound to `clip`): forward playback decodes each key once.
+Status sample_soa(const CompressedClip& clip, std::span<const runtime::SoaTransform> rest, float time_s,
+                  SamplingContext& context, std::span<runtime::SoaTransform> out,
+                  runtime::SimdPath path = runtime::SimdPath::kAuto);
 
 struct ErrorStats {
   float max_cm = 0.0f;

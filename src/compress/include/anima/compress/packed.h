@@ -1,10 +1,11 @@
 #pragma once
 // PackedClip: the runtime's clip format, built offline for the fastest sampling.
 //
-// CompressedClip (compress.h) is the smallest form (ACL-level ratios; a random 68-joint pose costs
-// a few microseconds to decode). PackedClip trades size for speed: every key of the source-rate
-// grid is kept, so a sample at any time reads two whole frames at a computed address. There is
-// no key search and no per-instance context, and forward playback and random seeks cost the same.
+// CompressedClip (compress.h) is the smallest form (ACL-level ratios; a random 67-joint pab pose
+// decodes in about 0.6 us with compress::sample_soa). PackedClip trades size for speed: every key
+// of the source-rate grid is kept, so a sample at any time reads two whole frames at a computed
+// address. There is no key search and no per-instance context, and forward playback and random
+// seeks cost the same.
 //
 // Layout (one 64-byte aligned block, read in place). Joints are packed in SoA groups of four, as
 // runtime::SoaTransform holds them. Each (group, channel) pair, where the channel is
