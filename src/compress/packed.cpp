@@ -121,6 +121,10 @@ Result<PackedClip> PackedClip::from_bytes(std::span<const std::uint8_t> bytes) {
   if (!std::isfinite(h.duration) || h.duration < 0.0f || !std::isfinite(h.rate) || h.rate < 0.0f)
     return make_error("duration or rate is not a finite number >= 0", where);
   if (h.sample_count > 1 && !(h.duration > 0.0f && h.rate > 0.0f)) return make_error("several frames but no duration or rate", where);
+  // The grid must span the duration: rate * duration = sample_count - 1 (to float rounding).
+  if (h.sample_count > 1 &&
+      !(std::abs(double(h.rate) * h.duration - double(h.sample_count - 1)) <= 1e-3 * double(h.sample_count)))
+    return make_error("rate x duration disagrees with the sample count", where);
   const std::uint64_t total = h.total;
   auto inside = [&](std::uint64_t off, std::uint64_t len) { return off % 16 == 0 && off <= total && len <= total - off; };
   std::uint64_t op_count = 0;
@@ -171,7 +175,7 @@ struct FramePair {
 FramePair locate(const std::uint8_t* d, float time_s) {
   const Header& h = header(d);
   const float t = std::isfinite(time_s) ? std::clamp(time_s, 0.0f, h.duration) : 0.0f;
-  const float pos = t * h.rate;
+  const float pos = std::clamp(t * h.rate, 0.0f, float(h.sample_count - 1));  // in range before the cast
   std::uint32_t i0 = std::min(std::uint32_t(pos), h.sample_count - 1);
   float alpha = pos - float(i0);
   if (i0 + 1 >= h.sample_count) {

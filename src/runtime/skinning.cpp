@@ -122,7 +122,8 @@ ANIMA_TARGET_AVX2 inline __m128 normalize3(__m128 v, __m128 fallback) {
   const __m128 inv = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), e), _mm_fnmadd_ps(_mm_mul_ps(len2, e), e, _mm_set1_ps(3.0f)));
   return _mm_blendv_ps(fallback, _mm_mul_ps(v, inv), _mm_cmpgt_ps(len2, _mm_set1_ps(1e-30f)));
 }
-// xyz of v into out; lane 3 is written too when `spare` (the next vec3 of the same range follows).
+// xyz of v into out; lane 3 is written too when `spare`: the next vec3 of the same range follows
+// and will be written later (only when outputs do not overlap inputs: see wide_stores).
 ANIMA_TARGET_AVX2 inline void put3(vec3& out, __m128 v, bool spare) {
   if (spare) {
     _mm_storeu_ps(&out.x, v);
@@ -136,7 +137,7 @@ ANIMA_TARGET_AVX2 inline void put3(vec3& out, __m128 v, bool spare) {
 // influence; influences with weight 0 are multiplied in (branch-free; indices past the palette
 // count as weight 0 at joint 0). N > 0: a compile-time influence count (the common 4).
 template <int N>
-ANIMA_TARGET_AVX2 void skin_range_avx2(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end) {
+ANIMA_TARGET_AVX2 void skin_range_avx2(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, bool wide) {
   const std::uint32_t palette_size = static_cast<std::uint32_t>(job.palette.size());
   const std::uint32_t inf = N > 0 ? std::uint32_t(N) : job.influences;
   const bool do_normals = !job.out_normals.empty();
@@ -157,7 +158,7 @@ ANIMA_TARGET_AVX2 void skin_range_avx2(const skin::LinearSkinningJob& job, std::
     }
     const __m128 c0 = _mm256_castps256_ps128(m01), c1 = _mm256_extractf128_ps(m01, 1);
     const __m128 c2 = _mm256_castps256_ps128(m23), c3 = _mm256_extractf128_ps(m23, 1);
-    const bool spare = v + 1 < end;
+    const bool spare = wide && v + 1 < end;
     const float* p = &job.in_positions[v].x;
     const __m128 pos = _mm_fmadd_ps(c0, _mm_broadcast_ss(p), _mm_fmadd_ps(c1, _mm_broadcast_ss(p + 1), _mm_fmadd_ps(c2, _mm_broadcast_ss(p + 2), c3)));
     put3(job.out_positions[v], pos, spare);
@@ -195,7 +196,7 @@ ANIMA_TARGET_AVX2 inline __m128 rotate_q(__m128 q, __m128 v) {
 // (the first influence with weight) come out of four FMAs at once; the signed weights then scale
 // (real | dual) with one 256-bit FMA each. Zero weights are multiplied in (branch-free).
 template <int N>
-ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end, bool wide) {
   static_assert(sizeof(skin::DualQuat) == 32, "real and dual quaternions back to back");
   const std::uint32_t palette_size = static_cast<std::uint32_t>(job.palette.size());
   const std::uint32_t inf = N > 0 ? std::uint32_t(N) : job.influences;
@@ -210,7 +211,7 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
     // The pivot: the first influence with weight (weights are usually sorted: influence 0).
     std::uint32_t first = 0;
     while (first < inf && !(weights[base + first] != 0.0f && joints[base + first] < palette_size)) ++first;
-    const bool spare = v + 1 < end;
+    const bool spare = wide && v + 1 < end;
     if (first == inf) {  // no influence: the vertex stays where it is
       job.out_positions[v] = job.in_positions[v];
       if (do_normals) job.out_normals[v] = job.in_normals[v];
@@ -255,18 +256,40 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
     const __m128 pin = _mm_setr_ps(p[0], p[1], p[2], 0.0f);
     put3(job.out_positions[v], _mm_add_ps(rotate_q(r, pin), t), spare);
     if (do_normals) {
+      // Renormalized like the reference: inputs need not be unit (morphed normals are not).
       const float* n = &job.in_normals[v].x;
-      put3(job.out_normals[v], rotate_q(r, _mm_setr_ps(n[0], n[1], n[2], 0.0f)), spare);
+      const __m128 nin = _mm_setr_ps(n[0], n[1], n[2], 0.0f);
+      put3(job.out_normals[v], normalize3(rotate_q(r, nin), nin), spare);
     }
     if (do_tangents) {
       const vec4& tin = job.in_tangents[v];
+      const __m128 t_in = _mm_setr_ps(tin.x, tin.y, tin.z, 0.0f);
       alignas(16) float f[4];
-      _mm_store_ps(f, rotate_q(r, _mm_setr_ps(tin.x, tin.y, tin.z, 0.0f)));
+      _mm_store_ps(f, normalize3(rotate_q(r, t_in), t_in));
       job.out_tangents[v] = vec4(f[0], f[1], f[2], tin.w);
     }
   }
 }
 #endif
+
+// 16-byte stores of a vec3 spill into the next element: allowed when no output stream overlaps
+// an input stream (skinning in place then still reads every input before it is overwritten).
+template <class Job>
+bool wide_stores(const Job& job) {
+  auto overlap = [](auto out, auto in) {
+    if (out.empty() || in.empty()) return false;
+    const auto* o0 = reinterpret_cast<const std::uint8_t*>(out.data());
+    const auto* i0 = reinterpret_cast<const std::uint8_t*>(in.data());
+    return o0 < i0 + in.size_bytes() && i0 < o0 + out.size_bytes();
+  };
+  for (auto out : {std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(job.out_positions.data()), job.out_positions.size_bytes()),
+                   std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(job.out_normals.data()), job.out_normals.size_bytes())})
+    for (auto in : {std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(job.in_positions.data()), job.in_positions.size_bytes()),
+                    std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(job.in_normals.data()), job.in_normals.size_bytes()),
+                    std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(job.in_tangents.data()), job.in_tangents.size_bytes())})
+      if (overlap(out, in)) return false;
+  return true;
+}
 
 // Whether every bone's scale/shear part is the identity (the rigid fast path applies).
 bool rigid_palette(std::span<const skin::DualQuatBone> palette) {
@@ -277,13 +300,14 @@ bool rigid_palette(std::span<const skin::DualQuatBone> palette) {
   return true;
 }
 
-void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path) {
+void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path, bool wide) {
 #if ANIMA_RUNTIME_HAS_AVX2
   if (path == SimdPath::kAvx2) {
-    if (job.influences == 4) return skin_range_avx2<4>(job, begin, end);
-    return skin_range_avx2<0>(job, begin, end);
+    if (job.influences == 4) return skin_range_avx2<4>(job, begin, end, wide);
+    return skin_range_avx2<0>(job, begin, end, wide);
   }
 #endif
+  (void)wide;
 #if ANIMA_RUNTIME_HAS_SSE2
   if (simd::is_sse2(path)) return skin_range_sse2(job, begin, end);
 #endif
@@ -304,13 +328,14 @@ std::string strip_spaces(std::string_view s) {
 Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& options) {
   ANIMA_CHECK(job.validate());
   const SimdPath path = resolve(options.path);
+  const bool wide = wide_stores(job);
   const std::size_t n = job.in_positions.size();
   if (!options.parallel || n <= options.grain) {
-    skin_range(job, 0, n, path);
+    skin_range(job, 0, n, path, wide);
     return ok();
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, options.grain == 0 ? 1 : options.grain),
-                    [&](const tbb::blocked_range<std::size_t>& r) { skin_range(job, r.begin(), r.end(), path); });
+                    [&](const tbb::blocked_range<std::size_t>& r) { skin_range(job, r.begin(), r.end(), path, wide); });
   return ok();
 }
 
@@ -319,9 +344,10 @@ Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOption
   const SimdPath path = resolve(options.path);
   const std::size_t n = job.in_positions.size();
   const bool fast = path == SimdPath::kAvx2 && rigid_palette(job.palette);
+  const bool wide = wide_stores(job);
   auto range = [&](std::size_t b, std::size_t e) {
 #if ANIMA_RUNTIME_HAS_AVX2
-    if (fast) return job.influences == 4 ? skin_dq_range_avx2<4>(job, b, e) : skin_dq_range_avx2<0>(job, b, e);
+    if (fast) return job.influences == 4 ? skin_dq_range_avx2<4>(job, b, e, wide) : skin_dq_range_avx2<0>(job, b, e, wide);
 #endif
     (void)sub_job(job, b, e).run();  // validated already: cannot fail
   };

@@ -197,6 +197,17 @@ struct Ui {
   std::vector<std::string> log;
 };
 
+// Cross-fades from the track on the timeline to `to` over 0.3 s. Pending fades are dropped first:
+// a fade still running (A -> B, then back to A) would otherwise disable its source at its end.
+void fade_to(Scene& s, int to) {
+  if (!s.controller || to == s.active) return;
+  s.controller->clear_schedule();
+  (void)s.controller->set_enabled(to, true);
+  if (s.active >= 0) (void)s.controller->cross_fade(s.active, to, s.controller->time_s(), 0.3);
+  else (void)s.controller->set_weight(to, 1.0f);
+  s.active = to;
+}
+
 void skeleton_tree(Scene& s, int j) {
   const auto& kids = s.children[static_cast<std::size_t>(j)];
   ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_SpanAvailWidth;
@@ -225,14 +236,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
         const Clip& c = s->asset.clips[k];
         char label[160];
         std::snprintf(label, sizeof label, "%s (%.2f s)##clip%zu", c.name.c_str(), static_cast<double>(c.duration_s), k);
-        if (ImGui::Selectable(label, s->active == static_cast<int>(k)) && s->active != static_cast<int>(k)) {
-          // Cross-fade from whatever plays to this clip over 0.3 s.
-          const int to = static_cast<int>(k);
-          (void)s->controller->set_enabled(to, true);
-          if (s->active >= 0) (void)s->controller->cross_fade(s->active, to, s->controller->time_s(), 0.3);
-          else (void)s->controller->set_weight(to, 1.0f);
-          s->active = to;
-        }
+        if (ImGui::Selectable(label, s->active == static_cast<int>(k))) fade_to(*s, static_cast<int>(k));
       }
     }
     if (ImGui::CollapsingHeader("Timeline", ImGuiTreeNodeFlags_DefaultOpen) && s->controller && s->active >= 0) {
@@ -245,11 +249,13 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
       }
       float position = t.position_s;
       const float duration = t.clip ? t.clip->duration_s : 0.0f;
-      if (ImGui::SliderFloat("time", &position, 0.0f, std::max(duration, 1e-3f), "%.3f s")) {
+      if (ImGui::SliderFloat("time", &position, 0.0f, std::max(duration, 1e-3f), "%.3f s", ImGuiSliderFlags_AlwaysClamp)) {
         ui.playing = false;
         (void)s->controller->seek(s->active, position);
       }
-      ImGui::SliderFloat("speed", &ui.speed, 0.0f, 2.0f, "%.2fx");
+      // Clamped even when typed (Ctrl+click): the controller's time step must be finite and >= 0.
+      ImGui::SliderFloat("speed", &ui.speed, 0.0f, 2.0f, "%.2fx", ImGuiSliderFlags_AlwaysClamp);
+      if (!std::isfinite(ui.speed)) ui.speed = 1.0f;
     }
     if (ImGui::CollapsingHeader("Tracks") && s->controller) {
       for (std::size_t k = 0; k < s->controller->track_count(); ++k) {
@@ -260,13 +266,11 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
         bool enabled = t.enabled;
         if (ImGui::Checkbox("enabled", &enabled)) (void)s->controller->set_enabled(ti, enabled);
         ImGui::SameLine();
-        if (ImGui::Button("fade to") && s->active != ti) {
-          (void)s->controller->set_enabled(ti, true);
-          if (s->active >= 0) (void)s->controller->cross_fade(s->active, ti, s->controller->time_s(), 0.3);
-          s->active = ti;
-        }
-        if (ImGui::SliderFloat("weight", &t.weight, 0.0f, 1.0f)) (void)s->controller->set_weight(ti, t.weight);
-        if (ImGui::SliderFloat("speed", &t.speed, -2.0f, 2.0f)) (void)s->controller->set_speed(ti, t.speed);
+        if (ImGui::Button("fade to")) fade_to(*s, ti);
+        if (ImGui::SliderFloat("weight", &t.weight, 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp))
+          (void)s->controller->set_weight(ti, t.weight);
+        if (ImGui::SliderFloat("speed", &t.speed, -2.0f, 2.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp))
+          (void)s->controller->set_speed(ti, t.speed);
         ImGui::Separator();
         ImGui::PopID();
       }
@@ -307,7 +311,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
           const std::string& name = s->asset.meshes[mi].morph_targets[t].name;
           char label[160];
           std::snprintf(label, sizeof label, "%s##m%zu_%zu", name.empty() ? "target" : name.c_str(), mi, t);
-          changed |= ImGui::SliderFloat(label, &s->morph[mi][t], 0.0f, 1.0f);
+          changed |= ImGui::SliderFloat(label, &s->morph[mi][t], 0.0f, 1.0f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
         }
         if (changed) (void)s->renderer->set_morph_weights(mi, s->morph[mi]);
       }
@@ -410,7 +414,12 @@ Status run_viewer(const ViewerOptions& options) {
         // Screenshot runs step a fixed 1/30 s so the picture does not depend on the machine.
         const float step = !options.screenshot_path.empty() ? 1.0f / 30.0f : dt;
         // The global speed scales time (>= 0); tracks play backwards with a negative track speed.
-        if (ui.playing || ui.step) ANIMA_CHECK(scene->controller->update(step * ui.speed));
+        if (ui.playing || ui.step) {
+          if (auto st = scene->controller->update(step * ui.speed); !st) {
+            ui.log.push_back(st.error().message());
+            ui.playing = false;
+          }
+        }
         ui.step = false;
       }
       ANIMA_CHECK(pose_scene(*scene));

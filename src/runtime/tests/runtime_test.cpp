@@ -442,6 +442,25 @@ void check_skinning(const Asset& a, const char* label) {
       }
     }
   }
+  // In place (outputs are the inputs' buffers): every path gives the out-of-place result.
+  {
+    const SkinnedMesh& m = a.meshes[0];
+    std::vector<vec3> p_ref(m.vertex_count()), n_ref(m.normals.size());
+    ASSERT_TRUE(skin::make_skinning_job(m, palette, p_ref, n_ref).run().has_value());
+    for (SimdPath path : {SimdPath::kScalar, SimdPath::kSse2, SimdPath::kAvx2}) {
+      std::vector<vec3> pos = m.positions, nrm = m.normals;
+      skin::LinearSkinningJob job = skin::make_skinning_job(m, palette, pos, nrm);
+      job.in_positions = pos;
+      job.in_normals = nrm;
+      ASSERT_TRUE(runtime::skin_linear(job, {path, false, 2048}).has_value());
+      float worst = 0.0f;
+      for (std::size_t i = 0; i < pos.size(); ++i) {
+        worst = std::max(worst, glm::length(pos[i] - p_ref[i]) / std::max(1.0f, glm::length(p_ref[i])));
+        if (!nrm.empty()) worst = std::max(worst, glm::length(nrm[i] - n_ref[i]));
+      }
+      EXPECT_LE(worst, 1e-5f) << "in place, " << runtime::to_string(runtime::resolve(path));
+    }
+  }
   // Invalid jobs are refused before anything is written.
   const SkinnedMesh& m = a.meshes[0];
   std::vector<vec3> too_small(m.vertex_count() - 1);
@@ -463,8 +482,12 @@ void check_dq_skinning(const Asset& a, const char* label) {
       ASSERT_TRUE(skin::build_dual_quat_palette(palette, bones).has_value());
       const std::size_t v = m.vertex_count();
       std::vector<vec3> p_ref(v), n_ref(v), p(v), nn(v);
+      // Normals of length 0.5 .. 2 (morphed normals are not unit) and tangents: outputs are unit.
       std::vector<vec3> in_n = m.normals.empty() ? std::vector<vec3>(v, vec3(0, 1, 0)) : m.normals;
-      const skin::DualQuatSkinningJob ref{bones, m.influences_per_vertex, m.joints, m.weights, m.positions, in_n, {}, p_ref, n_ref, {}};
+      for (std::size_t i = 0; i < v; ++i) in_n[i] *= 0.5f + 1.5f * float(i % 7) / 6.0f;
+      std::vector<vec4> in_t(v), t_ref(v), tt(v);
+      for (std::size_t i = 0; i < v; ++i) in_t[i] = vec4(glm::normalize(glm::cross(in_n[i], vec3(0.3f, 0.2f, 1.0f))) * 1.7f, i % 2 ? 1.0f : -1.0f);
+      const skin::DualQuatSkinningJob ref{bones, m.influences_per_vertex, m.joints, m.weights, m.positions, in_n, in_t, p_ref, n_ref, t_ref};
       ASSERT_TRUE(ref.run().has_value());
       for (const runtime::SkinningOptions& o :
            {runtime::SkinningOptions{SimdPath::kScalar, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx2, false, 2048},
@@ -473,13 +496,17 @@ void check_dq_skinning(const Asset& a, const char* label) {
         skin::DualQuatSkinningJob job = ref;
         job.out_positions = p;
         job.out_normals = nn;
+        job.out_tangents = tt;
         ASSERT_TRUE(runtime::skin_dual_quat(job, o).has_value());
         float worst = 0.0f;
-        for (std::size_t i = 0; i < v; ++i)
+        for (std::size_t i = 0; i < v; ++i) {
           for (int k = 0; k < 3; ++k) {
             worst = std::max(worst, rel_diff(p[i][k], p_ref[i][k]));
             worst = std::max(worst, std::abs(nn[i][k] - n_ref[i][k]));
+            worst = std::max(worst, std::abs(tt[i][k] - t_ref[i][k]));
           }
+          worst = std::max(worst, std::abs(tt[i].w - t_ref[i].w));
+        }
         EXPECT_LE(worst, 1e-5f) << runtime::to_string(runtime::resolve(o.path)) << (o.parallel ? " parallel" : "");
       }
     }
