@@ -43,9 +43,10 @@ using u32 = std::uint32_t;
 using u64 = std::uint64_t;
 
 constexpr u8 kMagic[8] = {'A', 'N', 'I', 'M', 'A', 0, '\r', '\n'};
-// Version 2 adds clip events and compressed / packed clip blocks. The writer still writes
-// version 1 when a file has none of them, so such files stay readable by version 1 readers.
-constexpr u32 kVersion = 2;
+// Version 2 adds clip events and compressed / packed clip blocks; version 3 the optional
+// material_wrinkles section (Material::wrinkle_image). The writer writes the lowest version the
+// asset needs (1 when it has none of these), so such files stay readable by older readers.
+constexpr u32 kVersion = 3;
 // Header flag 1: bytes [36, 40) hold f32 unit_m (metres per file unit); without it the unit is 1 m.
 constexpr u32 kFlagUnit = 1;
 constexpr std::size_t kUnitOffset = 36;
@@ -70,6 +71,7 @@ enum Section : u32 {
   kClipEvents,      // version 2
   kCompressedClip,  // version 2; one section per block, any number of them
   kPackedClip,      // version 2; likewise
+  kMaterialWrinkles,  // version 3; optional: (material, wrinkle image) for materials that have one
   kTypeCount
 };
 // The sections that appear exactly once: types 1..11 in version 1, 1..12 in version 2.
@@ -98,6 +100,7 @@ constexpr std::array<SectionInfo, kTypeCount> kSectionInfo = {{
     {"clip_events", 24},
     {"compressed_clip", 1},
     {"packed_clip", 1},
+    {"material_wrinkles", 8},
 }};
 
 constexpr u64 align_up(u64 x) { return (x + (kAlign - 1)) & ~static_cast<u64>(kAlign - 1); }
@@ -244,7 +247,7 @@ class Parser {
  private:
   std::span<const u8> bytes_;
   std::string name_;
-  std::array<SectionView, kFixedV2> sec_{};        // clip_events stays absent (empty) in version 1
+  std::array<SectionView, kTypeCount> sec_{};      // clip_events stays absent (empty) in version 1
   std::array<std::vector<SectionView>, 2> blocks_;  // compressed, packed: in table order
   float unit_m_ = 1.0f;
 
@@ -362,14 +365,16 @@ class Parser {
     // Every section, in table order; the table is backed by the file, so this allocation is too.
     std::vector<SectionView> all;
     all.reserve(section_count);
-    const u32 known_types = version == 1 ? static_cast<u32>(kFixedV1) : static_cast<u32>(kTypeCount);
+    const u32 known_types = version == 1   ? static_cast<u32>(kFixedV1)
+                            : version == 2 ? static_cast<u32>(kPackedClip + 1)
+                                           : static_cast<u32>(kTypeCount);
     for (std::size_t i = 0; i < section_count; ++i) {
       const std::size_t e = kHeaderSize + i * kEntrySize;
       const std::string where = "section table entry " + std::to_string(i) + " (byte " + std::to_string(e) + ")";
       const u32 type = header_u32(e);
       if (type == 0 || type > known_types)
         return fail(where, "unknown section type " + std::to_string(type) +
-                               (type > known_types && type <= kTypeCount ? " in a version 1 file" : ""));
+                               (type > known_types && type <= kTypeCount ? " in a version " + std::to_string(version) + " file" : ""));
       SectionView s;
       s.type = static_cast<Section>(type - 1);
       const char* sname = kSectionInfo[s.type].name;
@@ -568,6 +573,24 @@ class Parser {
         if (*img < -1) return fail_at(kMaterials, img_at, "image index " + std::to_string(*img) + " (use -1 for none)");
       }
       asset.materials.push_back(std::move(m));
+    }
+    // Version 3: wrinkle maps, one record per material that has one, in increasing material order.
+    if (sec_[kMaterialWrinkles].present) {
+      u64 next = 0;
+      for (u64 i = 0; i < sec_[kMaterialWrinkles].count; ++i) {
+        RecordReader r(bytes_, record_offset(kMaterialWrinkles, i));
+        const u64 at = r.at();
+        const u32 material = r.u32_();
+        if (material < next || material >= asset.materials.size())
+          return fail_at(kMaterialWrinkles, at,
+                         "material " + std::to_string(material) + " is out of range or out of order (" +
+                             std::to_string(asset.materials.size()) + " materials, increasing indices)");
+        next = u64{material} + 1;
+        const u64 img_at = r.at();
+        const std::int32_t img = r.i32();
+        if (img < -1) return fail_at(kMaterialWrinkles, img_at, "image index " + std::to_string(img) + " (use -1 for none)");
+        asset.materials[material].wrinkle_image = img;
+      }
     }
     return ok();
   }
@@ -843,7 +866,17 @@ std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> co
   w.counts[kStrings] = static_cast<u32>(std::min<u64>(w.sections[kStrings].size(), 0xFFFFFFFFu));
   w.counts[kData] = static_cast<u32>(std::min<u64>(w.data_size, 0xFFFFFFFFu));
 
-  const bool v2 = has_events || !compressed.empty() || !packed.empty();
+  // Version 3: the wrinkle maps of the materials that have one (after all older sections).
+  std::vector<u8> wrinkles;
+  u32 wrinkle_count = 0;
+  for (std::size_t i = 0; i < asset.materials.size(); ++i)
+    if (asset.materials[i].wrinkle_image >= 0) {
+      W::put_u32(wrinkles, static_cast<u32>(i));
+      W::put_i32(wrinkles, asset.materials[i].wrinkle_image);
+      ++wrinkle_count;
+    }
+  const bool v3 = wrinkle_count > 0;
+  const bool v2 = v3 || has_events || !compressed.empty() || !packed.empty();
   const std::size_t fixed = v2 ? kFixedV2 : kFixedV1;
 
   // The table in writing order: fixed sections in type order, then the compressed blocks, then
@@ -868,6 +901,7 @@ std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> co
     table.push_back({u32(kCompressedClip + 1), c.bytes().data(), c.size_bytes(), block_count(c.size_bytes())});
   for (const PackedClip& p : packed)
     table.push_back({u32(kPackedClip + 1), p.bytes().data(), p.size_bytes(), block_count(p.size_bytes())});
+  if (v3) table.push_back({u32(kMaterialWrinkles + 1), wrinkles.data(), wrinkles.size(), wrinkle_count});
 
   const u64 table_end = kHeaderSize + u64{table.size()} * kEntrySize;
   std::vector<u64> offsets(table.size());
@@ -881,7 +915,7 @@ std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> co
   std::memcpy(out.data(), kMagic, sizeof kMagic);
   auto put32 = [&](std::size_t at, u32 v) { std::memcpy(out.data() + at, &v, 4); };
   auto put64 = [&](std::size_t at, u64 v) { std::memcpy(out.data() + at, &v, 8); };
-  put32(8, v2 ? 2u : 1u);
+  put32(8, v3 ? 3u : v2 ? 2u : 1u);
   put32(12, kEndianMarker);
   put32(16, static_cast<u32>(table.size()));
   // Metres are the default: such files keep flags 0 and stay byte-identical to older writers'.

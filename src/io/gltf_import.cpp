@@ -861,6 +861,35 @@ Status Converter::convert_images_and_materials() {
     ANIMA_TRY(mat.metallic_roughness_image, texture_image(gm.pbrMetallicRoughness.metallicRoughnessTexture.index,
                                                           where + ".pbrMetallicRoughness.metallicRoughnessTexture.index"));
     ANIMA_TRY(mat.normal_image, texture_image(gm.normalTexture.index, where + ".normalTexture.index"));
+    // KHR_materials_specular: dielectric F0 = 0.04 x specularColorFactor x specularFactor, the
+    // colour texture as specular_image (the renderer's PBR path multiplies F0 by it).
+    if (auto ext = gm.extensions.find("KHR_materials_specular"); ext != gm.extensions.end() && ext->second.IsObject()) {
+      const tinygltf::Value& e = ext->second;
+      const std::string ep = where + ".extensions.KHR_materials_specular";
+      float factor = 1.0f;
+      vec3 color(1.0f);
+      if (e.Has("specularFactor")) {
+        if (!e.Get("specularFactor").IsNumber()) return make_error("specularFactor is not a number", ep);
+        factor = static_cast<float>(e.Get("specularFactor").GetNumberAsDouble());
+      }
+      if (e.Has("specularColorFactor")) {
+        const tinygltf::Value& c = e.Get("specularColorFactor");
+        if (!c.IsArray() || c.ArrayLen() != 3) return make_error("specularColorFactor is not 3 numbers", ep);
+        for (int k = 0; k < 3; ++k) {
+          if (!c.Get(k).IsNumber()) return make_error("specularColorFactor is not 3 numbers", ep);
+          color[k] = static_cast<float>(c.Get(k).GetNumberAsDouble());
+        }
+      }
+      if (!std::isfinite(factor) || factor < 0.0f || !std::isfinite(color.x + color.y + color.z))
+        return make_error("specular factors must be finite and >= 0", ep);
+      mat.specular = 0.04f * factor * color;
+      if (e.Has("specularColorTexture")) {
+        const tinygltf::Value& t = e.Get("specularColorTexture");
+        if (!t.IsObject() || !t.Has("index") || !t.Get("index").IsInt())
+          return make_error("specularColorTexture has no integer index", ep);
+        ANIMA_TRY(mat.specular_image, texture_image(t.Get("index").GetNumberAsInt(), ep + ".specularColorTexture.index"));
+      }
+    }
     asset_.materials.push_back(std::move(mat));
   }
   return ok();

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "anima/skin/skinning.h"
+#include "anima/skin/tangents.h"
 #include "anima_render_shaders.h"
 
 namespace anima::render {
@@ -25,8 +26,9 @@ static_assert(sizeof(StaticVertex) == 72);
 struct DynamicVertex {
   vec3 position;
   vec3 normal;
+  vec4 tangent;  // xyz + handedness; zero for meshes that need no tangents
 };
-static_assert(sizeof(DynamicVertex) == 24);
+static_assert(sizeof(DynamicVertex) == 40);
 
 // One joint of the GPU dual-quaternion palette (std430 layout of mesh.vert's DqBone).
 struct GpuDqBone {
@@ -78,8 +80,8 @@ Result<GLuint> compile(GLenum type, const char* source, const char* name) {
   return shader;
 }
 
-// fs_source null: a vertex-only program whose v_position and v_normal are captured by transform
-// feedback (interleaved).
+// fs_source null: a vertex-only program whose v_position, v_normal and v_tangent are captured by
+// transform feedback (interleaved, DynamicVertex's layout).
 Result<GLuint> link(const char* vs_source, const char* fs_source, const char* name) {
   ANIMA_TRY(GLuint vs, compile(GL_VERTEX_SHADER, vs_source, name));
   GLuint fs = 0;
@@ -95,8 +97,8 @@ Result<GLuint> link(const char* vs_source, const char* fs_source, const char* na
   glAttachShader(program, vs);
   if (fs != 0) glAttachShader(program, fs);
   if (fs == 0) {
-    static const char* const kVaryings[] = {"v_position", "v_normal"};
-    glTransformFeedbackVaryings(program, 2, kVaryings, GL_INTERLEAVED_ATTRIBS);
+    static const char* const kVaryings[] = {"v_position", "v_normal", "v_tangent"};
+    glTransformFeedbackVaryings(program, 3, kVaryings, GL_INTERLEAVED_ATTRIBS);
   }
   glLinkProgram(program);
   glDeleteShader(vs);
@@ -145,12 +147,17 @@ struct MeshGpu {
   GLuint static_vbo = 0;
   GLuint dynamic_vbo = 0;
   GLuint ibo = 0;
+  GLuint mask_vbo = 0;  // wrinkle region masks, one vec4 per vertex
   int joint_count = 0;  // 0 when not skinned
   int palette_offset = 0;
   std::vector<Draw> draws;
   std::vector<vec3> base_normals;
+  std::vector<vec4> base_tangents;                       // empty when the mesh needs none
   std::vector<vec3> morphed_positions, morphed_normals;  // bind space, after morph targets
+  std::vector<vec4> morphed_tangents;
   std::vector<vec3> skinned_positions, skinned_normals;  // CPU skinning output
+  std::vector<vec4> skinned_tangents;
+  vec4 wrinkle_weights{0.0f};                            // per region, set per draw
   std::vector<DynamicVertex> dynamic;                    // what the vertex buffer holds
   bool dirty = true;                                     // vertex buffer out of date
   bool morph_dirty = false;                              // morphed_* out of date
@@ -165,7 +172,8 @@ struct SceneRenderer::Gpu {
   GLuint mesh_program = 0, grid_program = 0, bone_program = 0, capture_program = 0;
   struct {
     GLint view_projection, palette_offset, joint_count, skinning, morph_offset, weight_offset, base_color, has_texture,
-        base_texture, roughness, eye;
+        base_texture, roughness, eye, shading, has_normal_map, normal_texture, has_wrinkle_map, wrinkle_texture,
+        wrinkle_weights, has_mr_map, mr_texture, has_specular_map, specular_texture, metallic, specular;
   } mesh_u{};
   struct {
     GLint palette_offset, joint_count, skinning, morph_offset, weight_offset;
@@ -180,7 +188,8 @@ struct SceneRenderer::Gpu {
   } bone_u{};
 
   std::vector<MeshGpu> meshes;
-  std::vector<GLuint> textures;  // per asset image, 0 when unused
+  std::vector<GLuint> textures;         // per asset image as sRGB colour, 0 when unused
+  std::vector<GLuint> linear_textures;  // per asset image as linear data (normal, metal-rough maps)
   GLuint palette_ssbo = 0, dq_ssbo = 0;
   std::vector<mat4> palette;              // all meshes' palettes, back to back
   std::vector<skin::DualQuatBone> dq;     // the same as dual quaternions (CPU skinning)
@@ -206,8 +215,11 @@ struct SceneRenderer::Gpu {
       glDeleteBuffers(1, &m.static_vbo);
       glDeleteBuffers(1, &m.dynamic_vbo);
       glDeleteBuffers(1, &m.ibo);
+      glDeleteBuffers(1, &m.mask_vbo);
     }
     for (GLuint t : textures)
+      if (t != 0) glDeleteTextures(1, &t);
+    for (GLuint t : linear_textures)
       if (t != 0) glDeleteTextures(1, &t);
     glDeleteBuffers(1, &palette_ssbo);
     glDeleteBuffers(1, &dq_ssbo);
@@ -267,12 +279,30 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
               loc(g.mesh_program, "u_morph_offset"),    loc(g.mesh_program, "u_weight_offset"),
               loc(g.mesh_program, "u_base_color"),
               loc(g.mesh_program, "u_has_texture"),     loc(g.mesh_program, "u_base_texture"),
-              loc(g.mesh_program, "u_roughness"),       loc(g.mesh_program, "u_eye")};
+              loc(g.mesh_program, "u_roughness"),       loc(g.mesh_program, "u_eye"),
+              loc(g.mesh_program, "u_shading"),         loc(g.mesh_program, "u_has_normal_map"),
+              loc(g.mesh_program, "u_normal_texture"),  loc(g.mesh_program, "u_has_wrinkle_map"),
+              loc(g.mesh_program, "u_wrinkle_texture"), loc(g.mesh_program, "u_wrinkle_weights"),
+              loc(g.mesh_program, "u_has_mr_map"),      loc(g.mesh_program, "u_mr_texture"),
+              loc(g.mesh_program, "u_has_specular_map"), loc(g.mesh_program, "u_specular_texture"),
+              loc(g.mesh_program, "u_metallic"),        loc(g.mesh_program, "u_specular")};
   g.grid_u = {loc(g.grid_program, "u_view_projection"), loc(g.grid_program, "u_center"),
               loc(g.grid_program, "u_half_size"),       loc(g.grid_program, "u_cell"),
               loc(g.grid_program, "u_fade_radius"),     loc(g.grid_program, "u_shadow_center"),
               loc(g.grid_program, "u_shadow_radius")};
   g.bone_u = {loc(g.bone_program, "u_view_projection"), loc(g.bone_program, "u_color")};
+
+  // Material image indices (Asset::validate checks only the upper end).
+  for (const Material& material : asset.materials)
+    for (const auto& [field, img] : {std::pair{"base_color_image", material.base_color_image},
+                                     std::pair{"normal_image", material.normal_image},
+                                     std::pair{"metallic_roughness_image", material.metallic_roughness_image},
+                                     std::pair{"specular_image", material.specular_image},
+                                     std::pair{"wrinkle_image", material.wrinkle_image}})
+      if (img < -1 || img >= static_cast<int>(asset.images.size()))
+        return make_error(std::string(field) + " " + std::to_string(img) + " is out of range (the asset has " +
+                              std::to_string(asset.images.size()) + " images; -1 for none)",
+                          "material '" + material.name + "'");
 
   // Meshes.
   const std::size_t joints = asset.skeleton.joint_count();
@@ -301,14 +331,35 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
       }
     }
     m.base_normals = mesh.normals.empty() ? smooth_normals(mesh) : mesh.normals;
+    // Tangents: the mesh's own, or MikkTSpace-style ones generated here when a material of the
+    // mesh has a normal or wrinkle map and the mesh has UVs.
+    bool needs_tangents = false;
+    for (const Submesh& sm : mesh.submeshes)
+      if (sm.material >= 0) {
+        const Material& mat = asset.materials[static_cast<std::size_t>(sm.material)];
+        needs_tangents = needs_tangents || mat.normal_image >= 0 || mat.wrinkle_image >= 0;
+      }
+    if (!mesh.tangents.empty()) {
+      m.base_tangents = mesh.tangents;
+    } else if (needs_tangents && !mesh.uvs.empty()) {
+      m.base_tangents.resize(n);
+      ANIMA_CHECK(skin::generate_tangents(mesh.positions, m.base_normals, mesh.uvs, mesh.indices, m.base_tangents));
+      // anima's images are top row first with v = 0 on the top row (glTF's convention), so the
+      // map's green axis (up in the image) is -v: the handedness flips against MikkTSpace's
+      // frame on these UVs, as glTF exporters (and three.js' MikkTSpace wrapper) do.
+      for (vec4& t : m.base_tangents) t.w = -t.w;
+    }
     m.morphed_positions = mesh.positions;
     m.morphed_normals = m.base_normals;
+    m.morphed_tangents = m.base_tangents;
     if (influences > 0) {
       m.skinned_positions.resize(n);
       m.skinned_normals.resize(n);
+      m.skinned_tangents.resize(m.base_tangents.size());
     }
     m.dynamic.resize(n);
-    for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {mesh.positions[v], m.base_normals[v]};
+    for (std::size_t v = 0; v < n; ++v)
+      m.dynamic[v] = {mesh.positions[v], m.base_normals[v], m.base_tangents.empty() ? vec4(0.0f) : m.base_tangents[v]};
 
     // Sparse morph deltas, grouped by vertex: only (vertex, target) pairs that move something.
     if (!mesh.morph_targets.empty()) {
@@ -335,6 +386,12 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
     glCreateBuffers(1, &m.dynamic_vbo);
     glNamedBufferStorage(m.dynamic_vbo, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data(),
                          GL_DYNAMIC_STORAGE_BIT);
+    {
+      const std::vector<vec4> masks(std::max<std::size_t>(n, 1), vec4(1.0f, 0.0f, 0.0f, 0.0f));  // all region 0
+      glCreateBuffers(1, &m.mask_vbo);
+      glNamedBufferStorage(m.mask_vbo, static_cast<GLsizeiptr>(masks.size() * sizeof(vec4)), masks.data(),
+                           GL_DYNAMIC_STORAGE_BIT);
+    }
     glCreateBuffers(1, &m.ibo);
     glNamedBufferStorage(m.ibo, static_cast<GLsizeiptr>(std::max<std::size_t>(mesh.indices.size(), 1) * 4),
                          mesh.indices.empty() ? nullptr : mesh.indices.data(), 0);
@@ -342,6 +399,7 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
     glCreateVertexArrays(1, &m.vao);
     glVertexArrayVertexBuffer(m.vao, 0, m.dynamic_vbo, 0, sizeof(DynamicVertex));
     glVertexArrayVertexBuffer(m.vao, 1, m.static_vbo, 0, sizeof(StaticVertex));
+    glVertexArrayVertexBuffer(m.vao, 2, m.mask_vbo, 0, sizeof(vec4));
     glVertexArrayElementBuffer(m.vao, m.ibo);
     auto attrib = [&](GLuint index, GLuint binding, GLint size, GLenum type, GLuint offset, bool integer) {
       glEnableVertexArrayAttrib(m.vao, index);
@@ -359,6 +417,8 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
     attrib(5, 1, 4, GL_UNSIGNED_SHORT, offsetof(StaticVertex, joints) + 8, true);
     attrib(6, 1, 4, GL_FLOAT, offsetof(StaticVertex, weights), false);
     attrib(7, 1, 4, GL_FLOAT, offsetof(StaticVertex, weights) + 16, false);
+    attrib(8, 0, 4, GL_FLOAT, offsetof(DynamicVertex, tangent), false);
+    attrib(9, 2, 4, GL_FLOAT, 0, false);
 
     if (mesh.submeshes.empty()) {
       if (!mesh.indices.empty()) m.draws.push_back({0, static_cast<GLsizei>(mesh.indices.size()), -1});
@@ -392,17 +452,19 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
   glNamedBufferStorage(g.dq_ssbo, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data(),
                        GL_DYNAMIC_STORAGE_BIT);
 
-  // Base colour textures (sRGB: the sampler returns linear values), only for images a material uses.
+  // Textures, only for images a material uses: colour maps (base colour, specular) as sRGB (the
+  // sampler returns linear values), data maps (normal, wrinkle, metal-rough) as linear RGBA8.
   g.textures.assign(asset.images.size(), 0);
-  for (const Material& material : asset.materials) {
-    const int img = material.base_color_image;
-    if (img < 0 || g.textures[static_cast<std::size_t>(img)] != 0) continue;
+  g.linear_textures.assign(asset.images.size(), 0);
+  auto upload = [&](int img, bool srgb) {
+    std::vector<GLuint>& slots = srgb ? g.textures : g.linear_textures;
+    if (img < 0 || slots[static_cast<std::size_t>(img)] != 0) return;
     const Image& image = asset.images[static_cast<std::size_t>(img)];
-    if (image.width < 1 || image.height < 1) continue;
+    if (image.width < 1 || image.height < 1) return;
     GLuint tex = 0;
     glCreateTextures(GL_TEXTURE_2D, 1, &tex);
     const int levels = 1 + static_cast<int>(std::floor(std::log2(std::max(image.width, image.height))));
-    glTextureStorage2D(tex, levels, GL_SRGB8_ALPHA8, image.width, image.height);
+    glTextureStorage2D(tex, levels, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, image.width, image.height);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     glTextureSubImage2D(tex, 0, 0, 0, image.width, image.height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba8.data());
     glGenerateTextureMipmap(tex);
@@ -410,11 +472,18 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
     glTextureParameteri(tex, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
     glTextureParameteri(tex, GL_TEXTURE_WRAP_S, GL_REPEAT);
     glTextureParameteri(tex, GL_TEXTURE_WRAP_T, GL_REPEAT);
-    g.textures[static_cast<std::size_t>(img)] = tex;
+    slots[static_cast<std::size_t>(img)] = tex;
+  };
+  for (const Material& material : asset.materials) {
+    upload(material.base_color_image, true);
+    upload(material.specular_image, true);
+    upload(material.normal_image, false);
+    upload(material.wrinkle_image, false);
+    upload(material.metallic_roughness_image, false);
   }
 
   // Skeleton overlay buffer: one octahedron per joint that has a parent.
-  g.bones.assign(joints * kBoneVertices, DynamicVertex{vec3(0.0f), vec3(0.0f, 1.0f, 0.0f)});
+  g.bones.assign(joints * kBoneVertices, DynamicVertex{vec3(0.0f), vec3(0.0f, 1.0f, 0.0f), vec4(0.0f)});
   glCreateBuffers(1, &g.bone_vbo);
   glNamedBufferStorage(g.bone_vbo, static_cast<GLsizeiptr>(g.bones.size() * sizeof(DynamicVertex)), g.bones.data(),
                        GL_DYNAMIC_STORAGE_BIT);
@@ -470,6 +539,7 @@ void SceneRenderer::morph_on_cpu(std::size_t i) {
   const std::size_t n = mesh.vertex_count();
   std::copy(mesh.positions.begin(), mesh.positions.end(), m.morphed_positions.begin());
   std::copy(m.base_normals.begin(), m.base_normals.end(), m.morphed_normals.begin());
+  std::copy(m.base_tangents.begin(), m.base_tangents.end(), m.morphed_tangents.begin());
   for (std::size_t t = 0; t < m.weights.size(); ++t) {
     const float w = m.weights[t];
     if (w == 0.0f) continue;
@@ -478,6 +548,8 @@ void SceneRenderer::morph_on_cpu(std::size_t i) {
       for (std::size_t v = 0; v < n; ++v) m.morphed_positions[v] += w * target.position_deltas[v];
     if (!target.normal_deltas.empty())
       for (std::size_t v = 0; v < n; ++v) m.morphed_normals[v] += w * target.normal_deltas[v];
+    if (!target.tangent_deltas.empty() && !m.morphed_tangents.empty())
+      for (std::size_t v = 0; v < n; ++v) m.morphed_tangents[v] += vec4(w * target.tangent_deltas[v], 0.0f);
   }
   m.morph_dirty = false;
 }
@@ -499,6 +571,45 @@ bool on_cpu(Skinning s) { return s == Skinning::kCpuLinear || s == Skinning::kCp
 bool dual_quat(Skinning s) { return s == Skinning::kGpuDualQuat || s == Skinning::kCpuDualQuat; }
 bool morph_on_gpu(const RenderOptions& o, const MeshGpu& m) { return o.gpu_morph && !on_cpu(o.skinning) && m.morph_offset >= 0; }
 }  // namespace
+
+Shading shading_of(const Material& material) {
+  if (material.metallic_roughness_image >= 0) return Shading::kPbr;
+  if (material.specular_image >= 0) return Shading::kBlinnPhong;
+  return Shading::kDefault;
+}
+
+const char* to_string(Shading s) {
+  switch (s) {
+    case Shading::kDefault: return "default";
+    case Shading::kBlinnPhong: return "blinn-phong";
+    case Shading::kPbr: return "pbr";
+  }
+  return "?";
+}
+
+bool SceneRenderer::has_tangents(std::size_t mesh) const {
+  return mesh < gpu_->meshes.size() && !gpu_->meshes[mesh].base_tangents.empty();
+}
+
+Status SceneRenderer::set_wrinkle_weights(std::size_t mesh_index, std::span<const float, 4> weights) {
+  if (mesh_index >= gpu_->meshes.size())
+    return make_error("set_wrinkle_weights: mesh " + std::to_string(mesh_index) + " does not exist");
+  vec4& w = gpu_->meshes[mesh_index].wrinkle_weights;
+  for (int i = 0; i < 4; ++i) w[i] = std::isfinite(weights[static_cast<std::size_t>(i)]) ? std::clamp(weights[static_cast<std::size_t>(i)], 0.0f, 1.0f) : 0.0f;
+  return ok();
+}
+
+Status SceneRenderer::set_wrinkle_masks(std::size_t mesh_index, std::span<const vec4> masks) {
+  if (mesh_index >= gpu_->meshes.size())
+    return make_error("set_wrinkle_masks: mesh " + std::to_string(mesh_index) + " does not exist");
+  const std::size_t n = asset_.meshes[mesh_index].vertex_count();
+  if (masks.size() != n)
+    return make_error("set_wrinkle_masks: " + std::to_string(masks.size()) + " masks for " + std::to_string(n) + " vertices",
+                      "mesh '" + asset_.meshes[mesh_index].name + "'");
+  if (n > 0)
+    glNamedBufferSubData(gpu_->meshes[mesh_index].mask_vbo, 0, static_cast<GLsizeiptr>(n * sizeof(vec4)), masks.data());
+  return check_gl("uploading wrinkle masks");
+}
 
 const char* to_string(Skinning s) {
   switch (s) {
@@ -528,18 +639,21 @@ Status SceneRenderer::prepare_vertices() {
       if (dual_quat(options_.skinning)) {
         const skin::DualQuatSkinningJob job{std::span<const skin::DualQuatBone>(g.dq.data() + off, joints),
                                             mesh.influences_per_vertex, mesh.joints, mesh.weights, m.morphed_positions,
-                                            m.morphed_normals, {}, m.skinned_positions, m.skinned_normals, {}};
+                                            m.morphed_normals, m.morphed_tangents, m.skinned_positions,
+                                            m.skinned_normals, m.skinned_tangents};
         ANIMA_CHECK(job.run());
       } else {
         const skin::LinearSkinningJob job{std::span<const mat4>(g.palette.data() + off, joints), mesh.influences_per_vertex,
-                                          mesh.joints, mesh.weights, m.morphed_positions, m.morphed_normals, {},
-                                          m.skinned_positions, m.skinned_normals, {}};
+                                          mesh.joints, mesh.weights, m.morphed_positions, m.morphed_normals,
+                                          m.morphed_tangents, m.skinned_positions, m.skinned_normals,
+                                          m.skinned_tangents};
         ANIMA_CHECK(job.run());
       }
     }
     const std::vector<vec3>& pos = skin_here ? m.skinned_positions : gpu_morph ? mesh.positions : m.morphed_positions;
     const std::vector<vec3>& nrm = skin_here ? m.skinned_normals : gpu_morph ? m.base_normals : m.morphed_normals;
-    for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {pos[v], nrm[v]};
+    const std::vector<vec4>& tan = skin_here ? m.skinned_tangents : gpu_morph ? m.base_tangents : m.morphed_tangents;
+    for (std::size_t v = 0; v < n; ++v) m.dynamic[v] = {pos[v], nrm[v], tan.empty() ? vec4(0.0f) : tan[v]};
     glNamedBufferSubData(m.dynamic_vbo, 0, static_cast<GLsizeiptr>(n * sizeof(DynamicVertex)), m.dynamic.data());
     m.dirty = false;
   }
@@ -602,12 +716,18 @@ void SceneRenderer::bind_storage() {
 }
 
 Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> positions, std::span<vec3> normals) {
+  return capture_vertices(mesh_index, positions, normals, {});
+}
+
+Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> positions, std::span<vec3> normals,
+                                       std::span<vec4> tangents) {
   Gpu& g = *gpu_;
   if (mesh_index >= g.meshes.size()) return make_error("capture_vertices: mesh " + std::to_string(mesh_index) + " does not exist");
   const MeshGpu& m = g.meshes[mesh_index];
   const std::size_t n = asset_.meshes[mesh_index].vertex_count();
-  if (positions.size() != n || normals.size() != n)
-    return make_error("capture_vertices: spans need " + std::to_string(n) + " vertices");
+  if (positions.size() != n || normals.size() != n || (!tangents.empty() && tangents.size() != n))
+    return make_error("capture_vertices: spans need " + std::to_string(n) + " vertices (tangents: " +
+                      std::to_string(n) + " or none)");
   ANIMA_CHECK(prepare_vertices());
   GLuint tfb = 0;
   glCreateBuffers(1, &tfb);
@@ -637,6 +757,11 @@ Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> p
     positions[v] = out[v].position;
     const float len = glm::length(out[v].normal);
     normals[v] = len > 0.0f ? out[v].normal / len : out[v].normal;
+    if (!tangents.empty()) {
+      const vec3 t(out[v].tangent);
+      const float tl = glm::length(t);
+      tangents[v] = vec4(tl > 0.0f ? t / tl : t, out[v].tangent.w);
+    }
   }
   return check_gl("capturing skinned vertices");
 }
@@ -699,9 +824,9 @@ Status SceneRenderer::set_pose(std::span<const mat4> model) {
         vec3 n = glm::cross(b - a, apex - a);
         const float nl = glm::length(n);
         n = nl > 0.0f ? n / nl : dir;
-        out[k++] = {a, n};
-        out[k++] = {b, n};
-        out[k++] = {apex, n};
+        out[k++] = {a, n, vec4(0.0f)};
+        out[k++] = {b, n, vec4(0.0f)};
+        out[k++] = {apex, n, vec4(0.0f)};
       }
     }
     g.bone_vertex_count += kBoneVertices;
@@ -766,6 +891,10 @@ Status SceneRenderer::draw(const Camera& camera) {
   glUniformMatrix4fv(g.mesh_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
   glUniform3fv(g.mesh_u.eye, 1, glm::value_ptr(camera.eye));
   glUniform1i(g.mesh_u.base_texture, 0);
+  glUniform1i(g.mesh_u.normal_texture, 1);
+  glUniform1i(g.mesh_u.wrinkle_texture, 2);
+  glUniform1i(g.mesh_u.mr_texture, 3);
+  glUniform1i(g.mesh_u.specular_texture, 4);
   static const Material kDefaultMaterial{.name = "default", .base_color = vec4(0.8f, 0.8f, 0.8f, 1.0f), .roughness = 0.7f};
   for (std::size_t i = 0; i < g.meshes.size(); ++i) {
     const MeshGpu& m = g.meshes[i];
@@ -774,6 +903,8 @@ Status SceneRenderer::draw(const Camera& camera) {
     glUniform1i(g.mesh_u.joint_count, cpu ? 0 : m.joint_count);
     glUniform1i(g.mesh_u.morph_offset, morph_on_gpu(options_, m) ? m.morph_offset : -1);
     glUniform1i(g.mesh_u.weight_offset, m.weight_offset);
+    glUniform4fv(g.mesh_u.wrinkle_weights, 1, glm::value_ptr(m.wrinkle_weights));
+    const bool has_tangents = !m.base_tangents.empty();
     for (const Draw& d : m.draws) {
       const Material& material = d.material >= 0 && static_cast<std::size_t>(d.material) < asset_.materials.size()
                                      ? asset_.materials[static_cast<std::size_t>(d.material)]
@@ -784,6 +915,27 @@ Status SceneRenderer::draw(const Camera& camera) {
       const GLuint tex = img >= 0 && static_cast<std::size_t>(img) < g.textures.size() ? g.textures[static_cast<std::size_t>(img)] : 0;
       glUniform1i(g.mesh_u.has_texture, tex != 0 ? 1 : 0);
       glBindTextureUnit(0, tex);
+      auto linear = [&](int image) {
+        return image >= 0 && static_cast<std::size_t>(image) < g.linear_textures.size()
+                   ? g.linear_textures[static_cast<std::size_t>(image)]
+                   : 0u;
+      };
+      const GLuint normal_tex = options_.normal_maps && has_tangents ? linear(material.normal_image) : 0;
+      const GLuint wrinkle_tex = options_.normal_maps && has_tangents ? linear(material.wrinkle_image) : 0;
+      const GLuint mr_tex = linear(material.metallic_roughness_image);
+      const int spec = material.specular_image;
+      const GLuint spec_tex = spec >= 0 && static_cast<std::size_t>(spec) < g.textures.size() ? g.textures[static_cast<std::size_t>(spec)] : 0;
+      glUniform1i(g.mesh_u.has_normal_map, normal_tex != 0 ? 1 : 0);
+      glUniform1i(g.mesh_u.has_wrinkle_map, wrinkle_tex != 0 ? 1 : 0);
+      glUniform1i(g.mesh_u.has_mr_map, mr_tex != 0 ? 1 : 0);
+      glUniform1i(g.mesh_u.has_specular_map, spec_tex != 0 ? 1 : 0);
+      glUniform1i(g.mesh_u.shading, static_cast<int>(shading_of(material)));
+      glUniform1f(g.mesh_u.metallic, material.metallic);
+      glUniform3fv(g.mesh_u.specular, 1, glm::value_ptr(material.specular));
+      glBindTextureUnit(1, normal_tex);
+      glBindTextureUnit(2, wrinkle_tex);
+      glBindTextureUnit(3, mr_tex);
+      glBindTextureUnit(4, spec_tex);
       glDrawElements(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
                      reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u));
     }

@@ -122,7 +122,8 @@ Status Asset::validate() const {
         return make_error("morph weight track does not match its mesh's morph targets", "clip '" + c.name + "'", source);
   }
   for (const Material& mat : materials)
-    for (int img : {mat.base_color_image, mat.normal_image, mat.metallic_roughness_image, mat.specular_image})
+    for (int img : {mat.base_color_image, mat.normal_image, mat.metallic_roughness_image, mat.specular_image,
+                    mat.wrinkle_image})
       if (img >= static_cast<int>(images.size()))
         return make_error("material refers to missing image " + std::to_string(img), "material '" + mat.name + "'",
                           source);

@@ -310,6 +310,7 @@ void expect_same_asset(const Asset& a, const Asset& b) {
     EXPECT_EQ(x.normal_image, y.normal_image);
     EXPECT_EQ(x.metallic_roughness_image, y.metallic_roughness_image);
     EXPECT_EQ(x.specular_image, y.specular_image);
+    EXPECT_EQ(x.wrinkle_image, y.wrinkle_image);
   }
   ASSERT_EQ(a.images.size(), b.images.size());
   for (std::size_t i = 0; i < a.images.size(); ++i) {
@@ -350,6 +351,53 @@ TEST(AnimaFormat, RoundTripIsExactAndDeterministic) {
   EXPECT_EQ(b->source, "test.anima");
   // Writing what was read gives the same bytes: nothing was lost or reordered.
   EXPECT_EQ(io::serialize_anima(*b), bytes);
+}
+
+// Wrinkle maps (Material::wrinkle_image) live in the optional version 3 section
+// material_wrinkles; assets without them are written exactly as before (version 1 or 2).
+TEST(AnimaFormat, WrinkleMapsNeedVersion3AndRoundTrip) {
+  Asset a = make_rich_asset();
+  const Bytes before = io::serialize_anima(a);
+  EXPECT_LE(get<std::uint32_t>(before, 8), 2u);
+  a.materials[1].wrinkle_image = 1;
+  const Bytes bytes = io::serialize_anima(a);
+  EXPECT_EQ(get<std::uint32_t>(bytes, 8), 3u);
+  const Entry e = entry_of(bytes, 15);
+  EXPECT_EQ(e.count, 1u);
+  EXPECT_EQ(e.size, 8u);
+  EXPECT_EQ(get<std::uint32_t>(bytes, e.offset), 1u);     // material 1
+  EXPECT_EQ(get<std::int32_t>(bytes, e.offset + 4), 1);   // image 1
+  auto b = parse(bytes);
+  ASSERT_TRUE(b.has_value()) << b.error().message();
+  expect_same_asset(a, *b);
+  EXPECT_EQ(b->materials[1].wrinkle_image, 1);
+  EXPECT_EQ(b->materials[0].wrinkle_image, -1);
+  EXPECT_EQ(io::serialize_anima(*b), bytes);
+  // The old files still read, without wrinkles.
+  auto old = parse(before);
+  ASSERT_TRUE(old.has_value()) << old.error().message();
+  EXPECT_EQ(old->materials[1].wrinkle_image, -1);
+  // Damage: a material out of range, an image index below -1, the section in a version 2 file.
+  Bytes bad = bytes;
+  set<std::uint32_t>(bad, e.offset, 7);
+  fix_crcs(bad);
+  auto r = parse(bad);
+  ASSERT_TRUE(fails_cleanly(r));
+  EXPECT_NE(r.error().message().find("material_wrinkles"), std::string::npos) << r.error().message();
+  bad = bytes;
+  set<std::int32_t>(bad, e.offset + 4, -3);
+  fix_crcs(bad);
+  EXPECT_TRUE(fails_cleanly(parse(bad)));
+  bad = bytes;
+  set<std::int32_t>(bad, e.offset + 4, 9);  // no such image: Asset::validate refuses it
+  fix_crcs(bad);
+  EXPECT_TRUE(fails_cleanly(parse(bad)));
+  bad = bytes;
+  set<std::uint32_t>(bad, 8, 2);
+  fix_crcs(bad);
+  r = parse(bad);
+  ASSERT_TRUE(fails_cleanly(r));
+  EXPECT_NE(r.error().message().find("in a version 2 file"), std::string::npos) << r.error().message();
 }
 
 TEST(AnimaFormat, HeaderAndTableFollowTheDocumentedLayout) {
@@ -500,14 +548,14 @@ TEST(AnimaFormat, EveryTruncationFails) {
 
 TEST(AnimaFormat, NewerVersionIsNamed) {
   Bytes b = io::serialize_anima(make_rich_asset());
-  set<std::uint32_t>(b, 8, 3);
+  set<std::uint32_t>(b, 8, 4);
   auto r = parse(b);
   ASSERT_TRUE(fails_cleanly(r));
-  EXPECT_NE(r.error().what.find("written by a newer anima (version 3), this one reads 2"), std::string::npos)
+  EXPECT_NE(r.error().what.find("written by a newer anima (version 4), this one reads 3"), std::string::npos)
       << r.error().message();
   fix_crcs(b);  // same answer whether or not the header CRC matches
   r = parse(b);
-  EXPECT_NE(r.error().what.find("newer anima (version 3)"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().what.find("newer anima (version 4)"), std::string::npos) << r.error().message();
   set<std::uint32_t>(b, 8, 0);
   EXPECT_TRUE(fails_cleanly(parse(b)));
   // A version 1 file relabelled as version 2 lacks the clip_events section: refused, not misread.

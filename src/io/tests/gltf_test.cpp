@@ -1053,3 +1053,41 @@ TEST(Gltf, SyntheticBadReferences) {
 
 }  // namespace
 }  // namespace anima
+
+namespace anima {
+namespace {
+
+// Material maps: normalTexture, metallicRoughnessTexture and KHR_materials_specular (factors and
+// colour texture) reach Material; a specular texture index out of range is an Error.
+TEST(Gltf, MaterialMapsAndKhrMaterialsSpecular) {
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  auto bytes = read_file(path);
+  ASSERT_TRUE(bytes.has_value());
+  nlohmann::json doc = nlohmann::json::parse(bytes->begin(), bytes->end());
+  nlohmann::json& mat = doc["materials"][0];
+  mat["normalTexture"] = {{"index", 0}};
+  mat["pbrMetallicRoughness"]["metallicRoughnessTexture"] = {{"index", 0}};
+  mat["extensions"]["KHR_materials_specular"] = {
+      {"specularFactor", 0.5}, {"specularColorFactor", {1.0, 0.5, 0.25}}, {"specularColorTexture", {{"index", 0}}}};
+  doc["extensionsUsed"] = {"KHR_materials_specular"};
+  const std::string text = doc.dump();
+  auto r = io::parse_gltf(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()), "maps.gltf");
+  ASSERT_TRUE(r.has_value()) << r.error().message();
+  ASSERT_EQ(r->materials.size(), 1u);
+  const Material& m = r->materials[0];
+  EXPECT_EQ(m.base_color_image, 0);
+  EXPECT_EQ(m.normal_image, 0);
+  EXPECT_EQ(m.metallic_roughness_image, 0);
+  EXPECT_EQ(m.specular_image, 0);
+  EXPECT_NEAR(m.specular.x, 0.02f, 1e-7f);
+  EXPECT_NEAR(m.specular.y, 0.01f, 1e-7f);
+  EXPECT_NEAR(m.specular.z, 0.005f, 1e-7f);
+  mat["extensions"]["KHR_materials_specular"]["specularColorTexture"]["index"] = 5;
+  const std::string bad = doc.dump();
+  auto e = io::parse_gltf(std::span(reinterpret_cast<const std::uint8_t*>(bad.data()), bad.size()), "maps.gltf");
+  ASSERT_FALSE(e.has_value());
+  EXPECT_NE(e.error().message().find("specularColorTexture"), std::string::npos) << e.error().message();
+}
+
+}  // namespace
+}  // namespace anima

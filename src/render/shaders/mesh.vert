@@ -11,6 +11,8 @@ layout(location = 4) in uvec4 a_joints0;
 layout(location = 5) in uvec4 a_joints1;
 layout(location = 6) in vec4 a_weights0;
 layout(location = 7) in vec4 a_weights1;
+layout(location = 8) in vec4 a_tangent;       // xyz + handedness w; zero when the mesh needs none
+layout(location = 9) in vec4 a_wrinkle_mask;  // wrinkle region weights of the vertex (4 regions)
 
 layout(std430, binding = 0) readonly buffer Palette { mat4 u_palette[]; };
 // Dual-quaternion palette: rigid part as (real, dual) quaternions (x, y, z, w), the scale/shear
@@ -42,7 +44,9 @@ uniform int u_skinning;     // 0 linear blend, 1 dual quaternion
 
 out vec3 v_position;
 out vec3 v_normal;
+out vec4 v_tangent;
 out vec2 v_uv;
+out vec4 v_wrinkle_mask;
 out vec4 v_color;
 
 int joint_index(uint j) { return u_palette_offset + int(min(j, uint(u_joint_count - 1))); }
@@ -77,6 +81,7 @@ vec3 rotate(vec4 q, vec3 v) { return v + 2.0 * cross(q.xyz, cross(q.xyz, v) + q.
 void main() {
   vec3 base_position = a_position;
   vec3 base_normal = a_normal;
+  vec3 base_tangent = a_tangent.xyz;
   if (u_morph_offset >= 0) {
     uint begin = u_morph_offsets[u_morph_offset + gl_VertexID];
     uint end = u_morph_offsets[u_morph_offset + gl_VertexID + 1];
@@ -85,10 +90,12 @@ void main() {
       float w = u_morph_weights[u_weight_offset + int(d.position.w)];
       base_position += w * d.position.xyz;
       base_normal += w * d.normal.xyz;
+      base_tangent += w * d.tangent.xyz;
     }
   }
   vec3 position = base_position;
   vec3 normal = base_normal;
+  vec3 tangent = base_tangent;
   if (u_joint_count > 0 && u_skinning == 0) {
     mat4 skin = a_weights0.x * joint_matrix(a_joints0.x) + a_weights0.y * joint_matrix(a_joints0.y) +
                 a_weights0.z * joint_matrix(a_joints0.z) + a_weights0.w * joint_matrix(a_joints0.w);
@@ -101,6 +108,8 @@ void main() {
     // even where the blended matrix is singular.
     mat3 m = mat3(skin);
     normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * base_normal;
+    // Tangents lie in the surface: they go through the blended matrix itself.
+    tangent = m * base_tangent;
   } else if (u_joint_count > 0) {
     DqSum acc = DqSum(vec4(0.0), vec4(0.0), mat3(0.0), vec4(0.0), false);
     dq_add(acc, a_joints0.x, a_weights0.x);
@@ -122,10 +131,13 @@ void main() {
       vec3 t = 2.0 * (r.w * d.xyz - d.w * r.xyz + cross(r.xyz, d.xyz));
       position = rotate(r, s * base_position) + t;
       normal = rotate(r, mat3(cross(s[1], s[2]), cross(s[2], s[0]), cross(s[0], s[1])) * base_normal);
+      tangent = rotate(r, s * base_tangent);
     }
   }
   v_position = position;
   v_normal = normal;
+  v_tangent = vec4(tangent, a_tangent.w);
+  v_wrinkle_mask = a_wrinkle_mask;
   v_uv = a_uv;
   v_color = a_color;
   gl_Position = u_view_projection * vec4(position, 1.0);

@@ -41,7 +41,17 @@ struct RenderOptions {
   Skinning skinning = Skinning::kGpuLinear;
   bool gpu_morph = true;  // morph on the GPU when skinning on the GPU
   bool wireframe = false;  // meshes as lines
+  // Normal and wrinkle maps (off: the interpolated vertex normals, for comparison in the viewer).
+  bool normal_maps = true;
 };
+
+// How a material is shaded (mesh.frag). Materials without specular or metal-rough maps keep the
+// default look (Lambert + a roughness-driven highlight); a metal-rough texture (glTF: G =
+// roughness, B = metallic, times the factors) selects GGX PBR; otherwise a specular map selects
+// Blinn-Phong with the map as specular colour. Normal / wrinkle maps work with all three.
+enum class Shading : std::uint8_t { kDefault = 0, kBlinnPhong = 1, kPbr = 2 };
+Shading shading_of(const Material& material);
+const char* to_string(Shading s);
 
 class SceneRenderer {
  public:
@@ -65,6 +75,16 @@ class SceneRenderer {
   void set_skeleton_visible(bool visible) { options_.skeleton = visible; }
   void set_wireframe(bool on) { options_.wireframe = on; }
   void set_grid_visible(bool visible) { options_.grid = visible; }
+  void set_normal_maps(bool on) { options_.normal_maps = on; }
+
+  // Wrinkle maps: each material's wrinkle_image (a second tangent-space normal map) replaces the
+  // base normal map by k = clamp(dot(mask, weights), 0, 1) per fragment, where mask is the
+  // vertex's region mask (4 regions, interpolated) and weights this mesh's region weights
+  // (clamped to 0..1, non-finite -> 0; all 0 at creation: no wrinkles). Masks default to
+  // (1, 0, 0, 0): the whole mesh is region 0. See skin/wrinkles.h for weights from morph
+  // weights or joint angles.
+  Status set_wrinkle_weights(std::size_t mesh, std::span<const float, 4> weights);
+  Status set_wrinkle_masks(std::size_t mesh, std::span<const vec4> masks);  // vertex_count of them
   const RenderOptions& options() const { return options_; }
 
   // Renders and reads back: out becomes width x height RGBA8, top row first (no allocation when
@@ -82,6 +102,12 @@ class SceneRenderer {
   // morph weights and skinning (captured by transform feedback; normals unit length). For tests
   // and tools: allocates a capture buffer. Spans have the mesh's vertex count.
   Status capture_vertices(std::size_t mesh, std::span<vec3> positions, std::span<vec3> normals);
+  // The same with the tangents (xyz unit length, w the handedness): the mesh's own or the
+  // generated ones; all zero for a mesh that has none and needs none. tangents may be empty.
+  Status capture_vertices(std::size_t mesh, std::span<vec3> positions, std::span<vec3> normals,
+                          std::span<vec4> tangents);
+  // Whether mesh `mesh` carries tangents on the GPU (its own, or generated for a normal map).
+  bool has_tangents(std::size_t mesh) const;
 
  private:
   struct Gpu;

@@ -31,6 +31,7 @@ struct Material {
   int normal_image = -1;
   int metallic_roughness_image = -1;
   int specular_image = -1;
+  int wrinkle_image = -1;  // a second tangent-space normal map, blended in by region (renderer)
 };
 
 struct MorphTarget {
