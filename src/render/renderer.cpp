@@ -194,6 +194,7 @@ struct SceneRenderer::Gpu {
   std::vector<mat4> palette;              // all meshes' palettes, back to back
   std::vector<skin::DualQuatBone> dq;     // the same as dual quaternions (CPU skinning)
   std::vector<GpuDqBone> dq_gpu;          // and in the shader's layout
+  bool dq_dirty = true;                   // dq / dq_gpu behind the palette
   GLuint bone_vao = 0, bone_vbo = 0;
   std::vector<DynamicVertex> bones;
   GLsizei bone_vertex_count = 0;
@@ -433,6 +434,16 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
   glCreateBuffers(1, &g.palette_ssbo);
   glNamedBufferStorage(g.palette_ssbo, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data(),
                        GL_DYNAMIC_STORAGE_BIT);
+  // Deltas past the driver's storage-block limit cannot be read by the shader: such assets morph
+  // on the CPU (the spec guarantees 16 MiB; Mesa gives 128 MiB).
+  GLint64 max_block = 0;
+  glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
+  if (morph_deltas.size() * sizeof(GpuMorphDelta) > static_cast<std::uint64_t>(max_block) ||
+      morph_offsets.size() * 4 > static_cast<std::uint64_t>(max_block)) {
+    for (MeshGpu& m : g.meshes) m.morph_offset = -1;
+    morph_deltas.clear();
+    morph_offsets.clear();
+  }
   // Morph buffers (at least one element each: empty storage buffers cannot be bound).
   if (morph_offsets.empty()) morph_offsets.push_back(0);
   if (morph_deltas.empty()) morph_deltas.push_back({});
@@ -511,6 +522,10 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
   return r;
 }
 
+namespace {
+bool morph_on_gpu(const RenderOptions& o, const MeshGpu& m);
+}  // namespace
+
 Status SceneRenderer::set_morph_weights(std::size_t mesh_index, std::span<const float> weights) {
   if (mesh_index >= asset_.meshes.size())
     return make_error("set_morph_weights: mesh " + std::to_string(mesh_index) + " does not exist");
@@ -527,7 +542,8 @@ Status SceneRenderer::set_morph_weights(std::size_t mesh_index, std::span<const 
   glNamedBufferSubData(g.morph_weights_ssbo, static_cast<GLintptr>(m.weight_offset) * 4,
                        static_cast<GLsizeiptr>(m.weights.size() * 4), m.weights.data());
   m.morph_dirty = true;
-  m.dirty = true;
+  // Morphing on the GPU needs only the weights just uploaded; the CPU paths re-morph and upload.
+  if (!morph_on_gpu(options_, m)) m.dirty = true;
   return ok();
 }
 
@@ -623,8 +639,30 @@ const char* to_string(Skinning s) {
 
 // Brings every dirty vertex buffer up to date: the morphed bind-space vertices for GPU skinning
 // (and unskinned meshes), or the CPU-skinned ones.
+Status SceneRenderer::update_dual_quats() {
+  Gpu& g = *gpu_;
+  if (!g.dq_dirty) return ok();
+  const std::size_t joints = asset_.skeleton.joint_count();
+  for (const MeshGpu& m : g.meshes) {
+    if (m.joint_count == 0) continue;
+    const std::size_t off = static_cast<std::size_t>(m.palette_offset);
+    ANIMA_CHECK(skin::build_dual_quat_palette(std::span<const mat4>(g.palette.data() + off, joints),
+                                              std::span<skin::DualQuatBone>(g.dq.data() + off, joints)));
+    for (std::size_t j = 0; j < joints; ++j) {
+      const skin::DualQuatBone& b = g.dq[off + j];
+      g.dq_gpu[off + j] = {vec4(b.dq.real.x, b.dq.real.y, b.dq.real.z, b.dq.real.w),
+                           vec4(b.dq.dual.x, b.dq.dual.y, b.dq.dual.z, b.dq.dual.w), vec4(b.scale[0], 0.0f),
+                           vec4(b.scale[1], 0.0f), vec4(b.scale[2], 0.0f)};
+    }
+  }
+  glNamedBufferSubData(g.dq_ssbo, 0, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data());
+  g.dq_dirty = false;
+  return ok();
+}
+
 Status SceneRenderer::prepare_vertices() {
   Gpu& g = *gpu_;
+  if (dual_quat(options_.skinning)) ANIMA_CHECK(update_dual_quats());
   const bool cpu = on_cpu(options_.skinning);
   for (std::size_t i = 0; i < g.meshes.size(); ++i) {
     MeshGpu& m = g.meshes[i];
@@ -702,6 +740,7 @@ Status SceneRenderer::present(unsigned target_fbo, int x, int y) {
   // The resolve target holds sRGB-encoded bytes. With GL_FRAMEBUFFER_SRGB off the blit copies
   // them unconverted, which is what a plain 8-bit window buffer (and the UI drawn after) wants.
   glDisable(GL_FRAMEBUFFER_SRGB);
+  glDisable(GL_SCISSOR_TEST);  // the blit is clipped by the scissor box otherwise
   glBlitNamedFramebuffer(g.resolve_fbo, target_fbo, 0, 0, w, h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   return check_gl("presenting a frame");
 }
@@ -779,18 +818,10 @@ Status SceneRenderer::set_pose(std::span<const mat4> model) {
     const std::vector<mat4>& inverse_bind = asset_.meshes[i].inverse_bind;
     const std::size_t off = static_cast<std::size_t>(m.palette_offset);
     for (std::size_t j = 0; j < joints; ++j) g.palette[off + j] = model[j] * inverse_bind[j];
-    ANIMA_CHECK(skin::build_dual_quat_palette(std::span<const mat4>(g.palette.data() + off, joints),
-                                              std::span<skin::DualQuatBone>(g.dq.data() + off, joints)));
-    for (std::size_t j = 0; j < joints; ++j) {
-      const skin::DualQuatBone& b = g.dq[off + j];
-      g.dq_gpu[off + j] = {vec4(b.dq.real.x, b.dq.real.y, b.dq.real.z, b.dq.real.w),
-                           vec4(b.dq.dual.x, b.dq.dual.y, b.dq.dual.z, b.dq.dual.w), vec4(b.scale[0], 0.0f),
-                           vec4(b.scale[1], 0.0f), vec4(b.scale[2], 0.0f)};
-    }
     if (on_cpu(options_.skinning)) g.meshes[i].dirty = true;
   }
   glNamedBufferSubData(g.palette_ssbo, 0, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data());
-  glNamedBufferSubData(g.dq_ssbo, 0, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data());
+  g.dq_dirty = true;  // dual quaternions are built when a dual-quaternion mode draws
 
   // Blob shadow under the joints' horizontal centroid.
   vec2 centroid(0.0f);
@@ -869,6 +900,10 @@ Status SceneRenderer::draw(const Camera& camera) {
 
   glBindFramebuffer(GL_FRAMEBUFFER, target);
   glViewport(0, 0, w, h);
+  // State a host (a UI drawn into the same context) may have left behind.
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_STENCIL_TEST);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glEnable(GL_FRAMEBUFFER_SRGB);
   if (g.samples > 1) glEnable(GL_MULTISAMPLE);
   const vec3 clear(srgb_to_linear(options_.clear_color.r), srgb_to_linear(options_.clear_color.g),

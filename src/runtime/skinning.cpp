@@ -191,7 +191,7 @@ ANIMA_TARGET_AVX2 inline __m128 rotate_q(__m128 q, __m128 v) {
   return _mm_fmadd_ps(_mm_set1_ps(2.0f), cross3_avx(q, t), v);
 }
 
-// Dual-quaternion skinning of a rigid palette (every bone's scale part is the identity). Per
+// Dual-quaternion skinning of a palette whose scale parts are uniform scales (rigid rigs). Per
 // vertex the real parts of the influences are transposed so that their dots with the pivot
 // (the first influence with weight) come out of four FMAs at once; the signed weights then scale
 // (real | dual) with one 256-bit FMA each. Zero weights are multiplied in (branch-free).
@@ -220,9 +220,10 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
     }
     const __m128 pivot = _mm_loadu_ps(pal + kStride * joints[base + first]);
     __m256 acc = _mm256_setzero_ps();
+    __m128 scale_acc = _mm_setzero_ps(), weight_acc = _mm_setzero_ps();  // the blended uniform scale
     for (std::uint32_t i0 = 0; i0 < inf; i0 += 4) {
       const float* b[4];
-      alignas(16) float w[4];
+      float w[4];  // kept in registers: a vector load of four scalar stores would stall forwarding
       for (std::uint32_t k = 0; k < 4; ++k) {
         const std::uint32_t i = i0 + k;
         const bool ok_i = i < inf && joints[base + (i < inf ? i : 0)] < palette_size;
@@ -236,8 +237,13 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
                                        _mm_fmadd_ps(_mm_shuffle_ps(pivot, pivot, 0x55), y,
                                                     _mm_fmadd_ps(_mm_shuffle_ps(pivot, pivot, 0xAA), z,
                                                                  _mm_mul_ps(_mm_shuffle_ps(pivot, pivot, 0xFF), ww))));
-      const __m128 signed_w = _mm_xor_ps(_mm_load_ps(w), _mm_and_ps(_mm_cmplt_ps(dots, _mm_setzero_ps()), _mm_set1_ps(-0.0f)));
+      const __m128 w4 = _mm_setr_ps(w[0], w[1], w[2], w[3]);
+      const __m128 signed_w = _mm_xor_ps(w4, _mm_and_ps(_mm_cmplt_ps(dots, _mm_setzero_ps()), _mm_set1_ps(-0.0f)));
       const __m256 sw = _mm256_set_m128(signed_w, signed_w);
+      // Scale s of each influence (scale[0][0], 8 floats after the dual quaternion).
+      const __m128 sc = _mm_setr_ps(b[0][8], b[1][8], b[2][8], b[3][8]);
+      scale_acc = _mm_fmadd_ps(w4, sc, scale_acc);
+      weight_acc = _mm_add_ps(weight_acc, w4);
       acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[0]), _mm256_permute_ps(sw, 0x00), acc);
       acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[1]), _mm256_permute_ps(sw, 0x55), acc);
       acc = _mm256_fmadd_ps(_mm256_loadu_ps(b[2]), _mm256_permute_ps(sw, 0xAA), acc);
@@ -252,8 +258,15 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
     // t = 2 (r.w d.xyz - d.w r.xyz + r.xyz x d.xyz)
     const __m128 rw = _mm_shuffle_ps(r, r, _MM_SHUFFLE(3, 3, 3, 3)), dw = _mm_shuffle_ps(d, d, _MM_SHUFFLE(3, 3, 3, 3));
     const __m128 t = _mm_mul_ps(_mm_set1_ps(2.0f), _mm_add_ps(_mm_fmsub_ps(rw, d, _mm_mul_ps(dw, r)), cross3_avx(r, d)));
+    // Blended scale, divided by the weight sum as the reference does.
+    alignas(16) float sa[4], wa[4];
+    _mm_store_ps(sa, scale_acc);
+    _mm_store_ps(wa, weight_acc);
+    const float total = (wa[0] + wa[1]) + (wa[2] + wa[3]);
+    float scale = (sa[0] + sa[1]) + (sa[2] + sa[3]);
+    if (total > 0.0f && total != 1.0f) scale /= total;
     const float* p = &job.in_positions[v].x;
-    const __m128 pin = _mm_setr_ps(p[0], p[1], p[2], 0.0f);
+    const __m128 pin = _mm_mul_ps(_mm_setr_ps(p[0], p[1], p[2], 0.0f), _mm_set1_ps(scale));
     put3(job.out_positions[v], _mm_add_ps(rotate_q(r, pin), t), spare);
     if (do_normals) {
       // Renormalized like the reference: inputs need not be unit (morphed normals are not).
@@ -291,12 +304,16 @@ bool wide_stores(const Job& job) {
   return true;
 }
 
-// Whether every bone's scale/shear part is the identity (the rigid fast path applies).
-bool rigid_palette(std::span<const skin::DualQuatBone> palette) {
-  for (const skin::DualQuatBone& b : palette)
+// Whether every bone's scale/shear part is a uniform scale s * I (rigid rigs: s = 1; rigs whose
+// importer folded a uniform unit scale into the root: any s): the SIMD path's case.
+bool uniform_scale_palette(std::span<const skin::DualQuatBone> palette) {
+  for (const skin::DualQuatBone& b : palette) {
+    const float sc = b.scale[0][0];
+    const float tol = 1e-5f * std::max(1.0f, std::abs(sc));
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r)
-        if (std::abs(b.scale[c][r] - (c == r ? 1.0f : 0.0f)) > 1e-6f) return false;
+        if (!(std::abs(b.scale[c][r] - (c == r ? sc : 0.0f)) <= tol)) return false;
+  }
   return true;
 }
 
@@ -343,7 +360,7 @@ Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOption
   ANIMA_CHECK(job.validate());
   const SimdPath path = resolve(options.path);
   const std::size_t n = job.in_positions.size();
-  const bool fast = path == SimdPath::kAvx2 && rigid_palette(job.palette);
+  const bool fast = path == SimdPath::kAvx2 && uniform_scale_palette(job.palette);
   const bool wide = wide_stores(job);
   auto range = [&](std::size_t b, std::size_t e) {
 #if ANIMA_RUNTIME_HAS_AVX2

@@ -10,6 +10,7 @@
 #include <imgui.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -109,6 +110,7 @@ struct Scene {
   std::vector<Transform> local;
   std::vector<mat4> model;
   std::vector<std::vector<float>> morph;  // per mesh
+  std::vector<std::array<float, 4>> wrinkles;  // per mesh: wrinkle-map region weights
   std::size_t vertices = 0;
   int active = -1;  // track of the clip shown on the timeline
   int selected_joint = -1;
@@ -136,6 +138,7 @@ Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const st
     s->vertices += m.vertex_count();
     s->morph.push_back(m.default_morph_weights.empty() ? std::vector<float>(m.morph_targets.size(), 0.0f)
                                                        : m.default_morph_weights);
+    s->wrinkles.push_back({0.0f, 0.0f, 0.0f, 0.0f});
   }
   if (sk.joint_count() > 0) {
     mixer::ControllerOptions co;
@@ -191,7 +194,7 @@ struct Ui {
   float speed = 1.0f;
   bool step = false;
   int skinning = 0;  // render::Skinning
-  bool skeleton = false, wireframe = false, grid = true;
+  bool skeleton = false, wireframe = false, grid = true, normal_maps = true;
   bool screenshot = false;
   double update_ms = 0.0, render_ms = 0.0;
   std::vector<std::string> log;
@@ -292,6 +295,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
       if (ImGui::Checkbox("wireframe", &ui.wireframe)) s->renderer->set_wireframe(ui.wireframe);
       ImGui::SameLine();
       if (ImGui::Checkbox("grid", &ui.grid)) s->renderer->set_grid_visible(ui.grid);
+      if (ImGui::Checkbox("normal maps", &ui.normal_maps)) s->renderer->set_normal_maps(ui.normal_maps);
       static const char* kModes[] = {"GPU linear (LBS)", "GPU dual quaternion (DQS)", "CPU linear (LBS)",
                                      "CPU dual quaternion (DQS)"};
       if (ImGui::Combo("skinning", &ui.skinning, kModes, 4))
@@ -316,8 +320,28 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
         if (changed) (void)s->renderer->set_morph_weights(mi, s->morph[mi]);
       }
     }
+    // Wrinkle maps: region weights of meshes whose materials have one.
+    for (std::size_t mi = 0; mi < s->asset.meshes.size(); ++mi) {
+      bool wrinkled = false;
+      const SkinnedMesh& mesh = s->asset.meshes[mi];
+      auto material_has_wrinkles = [&](int mat) {
+        return mat >= 0 && static_cast<std::size_t>(mat) < s->asset.materials.size() &&
+               s->asset.materials[static_cast<std::size_t>(mat)].wrinkle_image >= 0;
+      };
+      for (const Submesh& sm : mesh.submeshes) wrinkled |= material_has_wrinkles(sm.material);
+      if (!wrinkled) continue;
+      if (ImGui::CollapsingHeader("Wrinkle maps", ImGuiTreeNodeFlags_DefaultOpen)) {
+        char label[64];
+        std::snprintf(label, sizeof label, "regions##w%zu", mi);
+        if (ImGui::SliderFloat4(label, s->wrinkles[mi].data(), 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp))
+          (void)s->renderer->set_wrinkle_weights(mi, s->wrinkles[mi]);
+      }
+    }
     if (ImGui::CollapsingHeader("Stats", ImGuiTreeNodeFlags_DefaultOpen)) {
       ImGui::Text("%zu joints, %zu vertices, %zu meshes", joints, s->vertices, s->asset.meshes.size());
+      for (const Material& m : s->asset.materials)
+        ImGui::Text("material %s: %s%s", m.name.c_str(), render::to_string(render::shading_of(m)),
+                    m.normal_image >= 0 ? ", normal map" : "");
       ImGui::Text("update %.2f ms, render %.2f ms, %.0f fps", ui.update_ms, ui.render_ms,
                   static_cast<double>(ImGui::GetIO().Framerate));
     }
@@ -372,6 +396,7 @@ Status run_viewer(const ViewerOptions& options) {
     scene->renderer->set_skeleton_visible(ui.skeleton);
     scene->renderer->set_wireframe(ui.wireframe);
     scene->renderer->set_grid_visible(ui.grid);
+    scene->renderer->set_normal_maps(ui.normal_maps);
     scene->renderer->set_skinning(static_cast<render::Skinning>(ui.skinning));
     needs_frame = true;
   };

@@ -113,6 +113,7 @@ class SceneRenderer {
   struct Gpu;
   SceneRenderer(const Asset& asset, const RenderOptions& options);
   Status prepare_vertices();
+  Status update_dual_quats();
   void morph_on_cpu(std::size_t mesh);
   void bind_storage();
   const Asset& asset_;

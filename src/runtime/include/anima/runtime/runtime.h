@@ -149,9 +149,10 @@ struct SkinningOptions {
 Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& options = {});
 
 // Dual-quaternion skinning, same contract and results (within 1e-5) as
-// skin::DualQuatSkinningJob::run. kAvx2 runs a SIMD path when the palette is rigid (every
-// bone's scale part the identity, the common case); other palettes and paths run the reference
-// job (over TBB ranges when parallel).
+// skin::DualQuatSkinningJob::run. kAvx2 runs a SIMD path when every bone's scale part is a
+// uniform scale (rigid rigs, and rigs with a unit scale folded into the root); palettes with
+// non-uniform scale or shear, and the other paths, run the reference job (over TBB ranges when
+// parallel).
 Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOptions& options = {});
 
 // A clip authored for another skeleton (same joint names up to spaces: "Bip01 HeadNub" ==

@@ -7,8 +7,8 @@
 //  - Panels: clips (click to cross-fade to one), timeline (play/pause/step/scrub/speed), the
 //    animation controller's tracks (weight, speed, enabled, cross-fade buttons), the skeleton
 //    tree (select a joint to see its transforms), display toggles (skeleton, wireframe, grid,
-//    LBS/DQS, GPU/CPU skinning), morph-target weights, stats (joints, vertices, update and
-//    render milliseconds).
+//    normal maps, LBS/DQS, GPU/CPU skinning), morph-target weights, wrinkle-map region weights,
+//    stats (joints, vertices, materials' shading, update and render milliseconds).
 //  - F12 (or the Screenshot button) writes the window to a PNG. With screenshot_path set, the
 //    viewer renders after_frames frames, writes the screenshot and returns (for tests under
 //    Xvfb: `xvfb-run -a anima view FILE --screenshot OUT.png --after-frames N`).
