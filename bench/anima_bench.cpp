@@ -247,27 +247,48 @@ void BM_pipeline_batch(benchmark::State& state) {
   state.counters["threads"] = threads;
 }
 
-// Skinning one mesh (positions + normals): 0 reference skin::LinearSkinningJob, 1 runtime best
-// path (AVX2 + FMA where the CPU has it), 2 best + TBB, 3 runtime SSE2.
-void BM_skinning(benchmark::State& state) {
+// The skinning benchmarks' input: mesh 0 of the procedural humanoid (range 0) or CesiumMan (1)
+// posed at 40% of its first clip, with its palette.
+struct SkinningInput {
+  const Asset* asset = nullptr;
+  std::vector<mat4> palette;
+  const SkinnedMesh& mesh() const { return asset->meshes[0]; }
+};
+std::optional<SkinningInput> skinning_input(std::int64_t which) {
   static std::optional<Asset> cesium_asset = load("gltf/CesiumMan.gltf");
   static Asset humanoid = [] {
     auto h = procedural::make_humanoid({});
     if (!h) std::exit(1);
     return std::move(h).value();
   }();
-  const Asset* a = state.range(0) == 0 ? &humanoid : (cesium_asset ? &*cesium_asset : nullptr);
-  if (!a || a->meshes.empty() || a->clips.empty()) return state.SkipWithError("asset unavailable");
-  const SkinnedMesh& m = a->meshes[0];
+  const Asset* a = which == 0 ? &humanoid : (cesium_asset ? &*cesium_asset : nullptr);
+  if (!a || a->meshes.empty() || a->clips.empty()) return std::nullopt;
   const std::size_t n = a->skeleton.joint_count();
   std::vector<Transform> local(n);
-  std::vector<mat4> model(n), palette(n);
+  std::vector<mat4> model(n);
+  SkinningInput in{a, std::vector<mat4>(n)};
   runtime::SamplingContext ctx(a->clips[0]);
   (void)runtime::sample(a->clips[0], a->skeleton, 0.4f * a->clips[0].duration_s, ctx, local);
   (void)skeleton::local_to_model(a->skeleton, local, model);
-  (void)skin::build_palette(model, m.inverse_bind, palette);
+  (void)skin::build_palette(model, a->meshes[0].inverse_bind, in.palette);
+  return in;
+}
+
+void set_skinning_counters(benchmark::State& state, const SkinnedMesh& m, const std::string& label) {
+  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.vertex_count()));
+  state.counters["vertices"] = static_cast<double>(m.vertex_count());
+  state.counters["influences"] = static_cast<double>(m.influences_per_vertex);
+  state.SetLabel(std::string(state.range(0) == 0 ? "procedural humanoid" : "CesiumMan") + label);
+}
+
+// Skinning one mesh (positions + normals): 0 reference skin::LinearSkinningJob, 1 runtime best
+// path (AVX2 + FMA where the CPU has it), 2 best + TBB, 3 runtime SSE2.
+void BM_skinning(benchmark::State& state) {
+  const auto in = skinning_input(state.range(0));
+  if (!in) return state.SkipWithError("asset unavailable");
+  const SkinnedMesh& m = in->mesh();
   std::vector<vec3> pos(m.vertex_count()), nrm(m.normals.empty() ? 0 : m.vertex_count());
-  const auto job = skin::make_skinning_job(m, palette, pos, nrm);
+  const auto job = skin::make_skinning_job(m, in->palette, pos, nrm);
   const int mode = static_cast<int>(state.range(1));
   runtime::SkinningOptions opt;
   opt.parallel = mode == 2;
@@ -277,36 +298,19 @@ void BM_skinning(benchmark::State& state) {
     else benchmark::DoNotOptimize(runtime::skin_linear(job, opt));
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.vertex_count()));
-  state.counters["vertices"] = static_cast<double>(m.vertex_count());
-  state.counters["influences"] = static_cast<double>(m.influences_per_vertex);
   const std::string path = runtime::to_string(runtime::resolve(opt.path));
-  state.SetLabel(std::string(state.range(0) == 0 ? "procedural humanoid" : "CesiumMan") +
-                 (mode == 0 ? " reference" : mode == 2 ? " " + path + "+tbb" : " " + path));
+  set_skinning_counters(state, m, mode == 0 ? " reference" : mode == 2 ? " " + path + "+tbb" : " " + path);
 }
 
 // Dual-quaternion skinning of the same meshes (positions + normals): 0 reference
 // skin::DualQuatSkinningJob, 1 runtime best path, 2 best + TBB. Compare with BM_skinning's LBS
 // in the same run (issue 4: DQS at most 1.3x the cost of LBS).
 void BM_skinning_dq(benchmark::State& state) {
-  static std::optional<Asset> cesium_asset = load("gltf/CesiumMan.gltf");
-  static Asset humanoid = [] {
-    auto h = procedural::make_humanoid({});
-    if (!h) std::exit(1);
-    return std::move(h).value();
-  }();
-  const Asset* a = state.range(0) == 0 ? &humanoid : (cesium_asset ? &*cesium_asset : nullptr);
-  if (!a || a->meshes.empty() || a->clips.empty()) return state.SkipWithError("asset unavailable");
-  const SkinnedMesh& m = a->meshes[0];
-  const std::size_t n = a->skeleton.joint_count();
-  std::vector<Transform> local(n);
-  std::vector<mat4> model(n), palette(n);
-  std::vector<skin::DualQuatBone> bones(n);
-  runtime::SamplingContext ctx(a->clips[0]);
-  (void)runtime::sample(a->clips[0], a->skeleton, 0.4f * a->clips[0].duration_s, ctx, local);
-  (void)skeleton::local_to_model(a->skeleton, local, model);
-  (void)skin::build_palette(model, m.inverse_bind, palette);
-  (void)skin::build_dual_quat_palette(palette, bones);
+  const auto in = skinning_input(state.range(0));
+  if (!in) return state.SkipWithError("asset unavailable");
+  const SkinnedMesh& m = in->mesh();
+  std::vector<skin::DualQuatBone> bones(in->palette.size());
+  (void)skin::build_dual_quat_palette(in->palette, bones);
   std::vector<vec3> pos(m.vertex_count()), nrm(m.vertex_count());
   const skin::DualQuatSkinningJob job{bones, m.influences_per_vertex, m.joints, m.weights, m.positions, m.normals, {}, pos, nrm, {}};
   const int mode = static_cast<int>(state.range(1));
@@ -317,12 +321,8 @@ void BM_skinning_dq(benchmark::State& state) {
     else benchmark::DoNotOptimize(runtime::skin_dual_quat(job, opt));
     benchmark::ClobberMemory();
   }
-  state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(m.vertex_count()));
-  state.counters["vertices"] = static_cast<double>(m.vertex_count());
-  state.counters["influences"] = static_cast<double>(m.influences_per_vertex);
   const std::string path = runtime::to_string(runtime::resolve(opt.path));
-  state.SetLabel(std::string(state.range(0) == 0 ? "procedural humanoid" : "CesiumMan") +
-                 (mode == 0 ? " DQS reference" : mode == 2 ? " DQS " + path + "+tbb" : " DQS " + path));
+  set_skinning_counters(state, m, mode == 0 ? " DQS reference" : mode == 2 ? " DQS " + path + "+tbb" : " DQS " + path);
 }
 
 // rig 0 = pab, 1 = CesiumMan; n characters per iteration; path (kPaths); raw 1 = raw clips

@@ -11,14 +11,11 @@
 
 #include "anima/render/context.h"
 #include "golden.h"
+#include "test_context.h"
 
 namespace anima::render {
 namespace {
 
-HeadlessContext* shared_context() {
-  static auto context = HeadlessContext::create();
-  return context ? context->get() : nullptr;
-}
 
 struct Comparison {
   double psnr_db = 0.0;
@@ -63,8 +60,7 @@ Comparison compare(const Image& a, const Image& b) {
 }
 
 TEST(Golden, FramesMatchTheStoredReferences) {
-  HeadlessContext* ctx = shared_context();
-  if (ctx == nullptr) GTEST_SKIP() << "no EGL display";
+  REQUIRE_EGL();
   std::size_t checked = 0;
   for (const golden::Scene& s : golden::scenes()) {
     SCOPED_TRACE(s.name);

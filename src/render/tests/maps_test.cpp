@@ -13,6 +13,7 @@
 #include "anima/io/io.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
+#include "test_context.h"
 #include "anima/render/renderer.h"
 #include "anima/skin/skinning.h"
 #include "anima/skin/tangents.h"
@@ -24,14 +25,6 @@ namespace {
 constexpr int kW = 320;
 constexpr int kH = 240;
 
-HeadlessContext* shared_context() {
-  static auto context = HeadlessContext::create();
-  return context ? context->get() : nullptr;
-}
-
-#define REQUIRE_EGL()                                                                             \
-  HeadlessContext* ctx = shared_context();                                                        \
-  if (ctx == nullptr) GTEST_SKIP() << "no EGL display: " << HeadlessContext::create().error().message()
 
 RenderOptions options() {
   RenderOptions o;

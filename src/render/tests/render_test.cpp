@@ -12,6 +12,7 @@
 #include "anima/procedural/humanoid.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
+#include "test_context.h"
 #include "anima/render/renderer.h"
 #include "test_figure.h"
 
@@ -22,14 +23,6 @@ constexpr int kW = 320;
 constexpr int kH = 240;
 const vec3 kClear(0.10f, 0.80f, 0.15f);  // a green nothing in the scene has
 
-HeadlessContext* shared_context() {
-  static auto context = HeadlessContext::create();
-  return context ? context->get() : nullptr;
-}
-
-#define REQUIRE_EGL()                                                                             \
-  HeadlessContext* ctx = shared_context();                                                        \
-  if (ctx == nullptr) GTEST_SKIP() << "no EGL display: " << HeadlessContext::create().error().message()
 
 struct Silhouette {
   std::size_t pixels = 0;

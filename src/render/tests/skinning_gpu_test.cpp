@@ -13,6 +13,7 @@
 #include "anima/procedural/humanoid.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
+#include "test_context.h"
 #include "anima/render/image.h"
 #include "anima/render/renderer.h"
 #include "anima/skin/skinning.h"
@@ -20,14 +21,6 @@
 namespace anima::render {
 namespace {
 
-HeadlessContext* shared_context() {
-  static auto context = HeadlessContext::create();
-  return context ? context->get() : nullptr;
-}
-
-#define REQUIRE_EGL()                                                                             \
-  HeadlessContext* ctx = shared_context();                                                        \
-  if (ctx == nullptr) GTEST_SKIP() << "no EGL display: " << HeadlessContext::create().error().message()
 
 RenderOptions small() {
   RenderOptions o;
