@@ -61,8 +61,8 @@ TEST(EveryClip, CompressedAndPackedStayWithinTheBoundOnEverySample) {
       continue;
     }
     for (Clip c : a->clips) {
+      trim(c, kMaxSeconds);  // drops morph-weight tracks: a morph-only clip then has no keys
       if (c.key_count() == 0) continue;
-      trim(c, kMaxSeconds);
       SCOPED_TRACE(f.filename().string() + " '" + c.name + "'");
       compress::Options o;
       o.unit_m = a->unit_m;
