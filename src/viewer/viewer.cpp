@@ -24,6 +24,7 @@
 #include "anima/mixer/controller.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
+#include "anima/render/debug_draw.h"
 #include "anima/render/image.h"
 #include "anima/render/renderer.h"
 
@@ -114,7 +115,12 @@ struct Scene {
   std::size_t vertices = 0;
   int active = -1;  // track of the clip shown on the timeline
   int selected_joint = -1;
+  bool reveal_selection = false;  // open the skeleton tree down to a joint picked in the 3D view
   std::vector<std::vector<int>> children;
+  // Debug layers (per-joint boxes computed at load, lines rebuilt each frame); the first error
+  // met while drawing them (then they are switched off, the viewer goes on).
+  std::optional<render::DebugScene> debug;
+  std::string debug_error;
 };
 
 Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const std::filesystem::path& path,
@@ -128,6 +134,8 @@ Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const st
   ro.width = 16;
   ro.height = 16;  // resized to the window before the first draw
   ANIMA_TRY(s->renderer, render::SceneRenderer::create(ctx, s->asset, ro));
+  ANIMA_TRY(render::DebugScene debug, render::DebugScene::create(s->asset));
+  s->debug.emplace(std::move(debug));
   const Skeleton& sk = s->asset.skeleton;
   s->local.assign(sk.rest_pose().begin(), sk.rest_pose().end());
   s->model.resize(sk.joint_count());
@@ -195,6 +203,7 @@ struct Ui {
   bool step = false;
   int skinning = 0;  // render::Skinning
   bool skeleton = false, wireframe = false, grid = true, normal_maps = true;
+  render::DebugLayers debug;
   bool screenshot = false;
   double update_ms = 0.0, render_ms = 0.0;
   std::vector<std::string> log;
@@ -211,11 +220,41 @@ void fade_to(Scene& s, int to) {
   s.active = to;
 }
 
+// Whether joint a is a proper ancestor of joint b.
+bool is_ancestor(const Scene& s, int a, int b) {
+  for (int p = b >= 0 ? s.asset.skeleton.parent(static_cast<std::size_t>(b)) : -1; p >= 0;
+       p = s.asset.skeleton.parent(static_cast<std::size_t>(p)))
+    if (p == a) return true;
+  return false;
+}
+
+// The joint whose projection lies nearest the pixel (framebuffer pixels, top row first) within
+// max_px, or -1. view_x / view_w / height: where the 3D view is in the framebuffer.
+int pick_joint(const Scene& s, const mat4& view_projection, vec2 pixel, int view_x, int view_w, int height,
+               float max_px) {
+  int best = -1;
+  float best_d = max_px;
+  for (std::size_t j = 0; j < s.model.size(); ++j) {
+    const vec4 c = view_projection * s.model[j][3];
+    if (!(c.w > 0.0f)) continue;  // behind the eye
+    const vec2 ndc = vec2(c) / c.w;
+    const vec2 at(static_cast<float>(view_x) + (ndc.x * 0.5f + 0.5f) * static_cast<float>(view_w),
+                  (0.5f - ndc.y * 0.5f) * static_cast<float>(height));
+    const float d = glm::length(at - pixel);
+    if (d < best_d) {
+      best_d = d;
+      best = static_cast<int>(j);
+    }
+  }
+  return best;
+}
+
 void skeleton_tree(Scene& s, int j) {
   const auto& kids = s.children[static_cast<std::size_t>(j)];
   ImGuiTreeNodeFlags flags = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_SpanAvailWidth;
   if (kids.empty()) flags |= ImGuiTreeNodeFlags_Leaf;
   if (j == s.selected_joint) flags |= ImGuiTreeNodeFlags_Selected;
+  if (s.reveal_selection && is_ancestor(s, j, s.selected_joint)) ImGui::SetNextItemOpen(true);
   const bool open = ImGui::TreeNodeEx(reinterpret_cast<void*>(static_cast<std::intptr_t>(j)), flags, "%s",
                                       s.asset.skeleton.name(static_cast<std::size_t>(j)).c_str());
   if (ImGui::IsItemClicked()) s.selected_joint = j;
@@ -278,9 +317,13 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
         ImGui::PopID();
       }
     }
+    if (s->reveal_selection) ImGui::SetNextItemOpen(true);
     if (ImGui::CollapsingHeader("Skeleton") && joints > 0) {
       for (std::size_t j = 0; j < joints; ++j)
         if (s->asset.skeleton.parents()[j] < 0) skeleton_tree(*s, static_cast<int>(j));
+      if (s->selected_joint >= 0) {
+        if (ImGui::SmallButton("clear selection")) s->selected_joint = -1;
+      }
       if (s->selected_joint >= 0) {
         const Transform& x = s->local[static_cast<std::size_t>(s->selected_joint)];
         const vec3 p(s->model[static_cast<std::size_t>(s->selected_joint)][3]);
@@ -296,6 +339,22 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
       ImGui::SameLine();
       if (ImGui::Checkbox("grid", &ui.grid)) s->renderer->set_grid_visible(ui.grid);
       if (ImGui::Checkbox("normal maps", &ui.normal_maps)) s->renderer->set_normal_maps(ui.normal_maps);
+      // Debug layers: axes and the selected joint on top, the rest depth-tested against the scene.
+      ImGui::Checkbox("joint axes", &ui.debug.axes);
+      ImGui::SameLine();
+      ImGui::Checkbox("bounds", &ui.debug.bounds);
+      ImGui::Checkbox("normals", &ui.debug.normals);
+      ImGui::SameLine();
+      ImGui::Checkbox("tangents", &ui.debug.tangents);
+      if (ui.debug.tangents) {
+        bool any_tangents = false;
+        for (std::size_t m = 0; m < s->asset.meshes.size(); ++m) any_tangents |= s->renderer->has_tangents(m);
+        if (!any_tangents) {
+          ImGui::SameLine();
+          ImGui::TextDisabled("(no mesh has tangents)");
+        }
+      }
+      if (!s->debug_error.empty()) ImGui::TextWrapped("debug draw: %s", s->debug_error.c_str());
       static const char* kModes[] = {"GPU linear (LBS)", "GPU dual quaternion (DQS)", "CPU linear (LBS)",
                                      "CPU dual quaternion (DQS)"};
       if (ImGui::Combo("skinning", &ui.skinning, kModes, 4))
@@ -346,6 +405,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
                   static_cast<double>(ImGui::GetIO().Framerate));
     }
   }
+  if (s != nullptr) s->reveal_selection = false;
   ImGui::TextWrapped("%s", window.description().c_str());
   for (std::size_t i = ui.log.size() > 4 ? ui.log.size() - 4 : 0; i < ui.log.size(); ++i)
     ImGui::TextWrapped("%s", ui.log[i].c_str());
@@ -384,8 +444,13 @@ Status run_viewer(const ViewerOptions& options) {
       g_dropped = nullptr;
     }
   } guard;
+  ANIMA_TRY(std::unique_ptr<render::DebugDraw> debug_draw, render::DebugDraw::create(*window));
 
   Ui ui;
+  ui.debug.axes = options.debug_axes;
+  ui.debug.bounds = options.debug_bounds;
+  ui.debug.normals = options.debug_normals;
+  ui.debug.tangents = options.debug_tangents;
   Orbit orbit;
   std::unique_ptr<Scene> scene;
   bool needs_frame = false;
@@ -398,11 +463,24 @@ Status run_viewer(const ViewerOptions& options) {
     scene->renderer->set_grid_visible(ui.grid);
     scene->renderer->set_normal_maps(ui.normal_maps);
     scene->renderer->set_skinning(static_cast<render::Skinning>(ui.skinning));
+    // Depth-tested debug lines go inside the renderer's frame, where the scene's depth is.
+    scene->renderer->set_overlay([s = scene.get(), &debug_draw](const render::Camera&, const mat4& view_projection) {
+      if (!s->debug_error.empty()) return;
+      if (auto st = s->debug->draw_depth_tested(*debug_draw, view_projection); !st) s->debug_error = st.error().message();
+    });
     needs_frame = true;
   };
   if (!options.file.empty()) {
     ANIMA_TRY(std::unique_ptr<Scene> first, load_scene(*window, options.file, ui.log));
     adopt(std::move(first));
+    if (!options.selected_joint.empty()) {
+      const int j = scene->asset.skeleton.find(options.selected_joint);
+      if (j < 0) return make_error("no joint '" + options.selected_joint + "' to select", {}, options.file.string());
+      scene->selected_joint = j;
+      scene->reveal_selection = true;
+    }
+  } else if (!options.selected_joint.empty()) {
+    return make_error("a selected joint needs a file");
   }
   int frame = 0;
   auto last = Clock::now();
@@ -469,6 +547,15 @@ Status run_viewer(const ViewerOptions& options) {
         }
         if (io.MouseWheel != 0.0f) orbit.distance *= std::pow(0.9f, io.MouseWheel);
       }
+      // A click (no drag) in the 3D view selects the joint nearest the pointer, within 12 pixels.
+      if (!io.WantCaptureMouse && ImGui::IsMouseReleased(0) && io.MouseDragMaxDistanceSqr[0] < 16.0f) {
+        const vec2 at(io.MousePos.x * io.DisplayFramebufferScale.x, io.MousePos.y * io.DisplayFramebufferScale.y);
+        const int j = pick_joint(*scene, orbit.camera().view_projection(aspect), at, view_x, view_w, fb_h, 12.0f);
+        if (j >= 0) {
+          scene->selected_joint = j;
+          scene->reveal_selection = true;
+        }
+      }
       if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_F)) {
         if (auto b = render::posed_bounds(scene->asset, scene->model)) orbit.frame(*b, aspect);
       }
@@ -486,8 +573,26 @@ Status run_viewer(const ViewerOptions& options) {
       const auto t0 = Clock::now();
       render::SceneRenderer& r = *scene->renderer;
       if (r.options().width != view_w || r.options().height != fb_h) ANIMA_CHECK(r.resize(view_w, fb_h));
+      const bool debug = scene->debug_error.empty() && (ui.debug.any() || scene->selected_joint >= 0);
+      if (debug) {
+        if (auto st = scene->debug->update(r, ui.debug, scene->selected_joint); !st) {
+          scene->debug_error = st.error().message();
+          ui.log.push_back("debug draw: " + scene->debug_error);
+        }
+      } else {
+        scene->debug->depth_tested.clear();  // the overlay then draws nothing
+      }
       ANIMA_CHECK(r.draw(orbit.camera()));
       ANIMA_CHECK(r.present(0, view_x, 0));
+      // Axes and the selected joint over the finished picture, so the skeleton overlay (drawn
+      // last, on top of the meshes) does not hide the selection.
+      if (debug && scene->debug_error.empty()) {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(view_x, 0, view_w, fb_h);
+        glDisable(GL_SCISSOR_TEST);
+        if (auto st = scene->debug->draw_on_top(*debug_draw, orbit.camera().view_projection(aspect)); !st)
+          scene->debug_error = st.error().message();
+      }
       ui.render_ms = ms_since(t0);
     }
     glBindFramebuffer(GL_FRAMEBUFFER, 0);

@@ -1,5 +1,5 @@
 // anima render FILE [--clip C] [--time T | --frames A:B] [--fps N] [--size WxH] [--skeleton]
-//              [--skinning gpu|cpu] [--dq] --out F
+//              [--skinning gpu|cpu] [--dq] [--debug axes,bounds,normals,tangents] --out F
 // Renders an asset headlessly to a PNG (one frame, or a contact sheet of a range), MP4 or GIF.
 #include <cmath>
 #include <filesystem>
@@ -13,6 +13,7 @@
 #include "anima/core/progress.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
+#include "anima/render/debug_draw.h"
 #include "anima/io/png.h"
 #include "anima/render/image.h"
 #include "anima/render/renderer.h"
@@ -50,7 +51,7 @@ Result<std::pair<int, int>> parse_frames(const std::string& text) {
 
 void add_render_verb(CLI::App& app) {
   struct Options {
-    std::string file, clip, frames, size = "960x540", out, skinning = "gpu";
+    std::string file, clip, frames, size = "960x540", out, skinning = "gpu", debug;
     float time_s = 0.0f;
     int fps = 30;
     bool skeleton = false, no_grid = false, dual_quat = false;
@@ -61,13 +62,15 @@ void add_render_verb(CLI::App& app) {
       "One time gives one picture; a frame range gives a video, or a contact sheet when --out is .png.\n"
       "Times past the end of a clip wrap around (clips play as loops). The camera frames the character\n"
       "from a 3/4 front view and follows it over a frame range. Needs EGL (Mesa's llvmpipe works without\n"
-      "a GPU); .mp4 and .gif need ffmpeg.\n"
+      "a GPU); .mp4 and .gif need ffmpeg. --debug colours: joint axes x/y/z red/green/blue, joint boxes\n"
+      "orange, the mesh's box white and its bounding sphere grey, normals cyan, tangents magenta, bitangents yellow.\n"
       "Examples:\n"
       "  anima render CesiumMan.gltf --time 0.5 --out man.png\n"
       "  anima render CesiumMan.gltf --frames 0:60 --out walk.mp4\n"
       "  anima render CesiumMan.gltf --frames 0:30 --fps 15 --size 480x270 --out walk.gif\n"
       "  anima render 01_01.bvh --frames 0:24 --fps 2 --skeleton --out sheet.png\n"
-      "  anima render CesiumMan.gltf --time 0.5 --skinning cpu --dq --out man-dq.png");
+      "  anima render CesiumMan.gltf --time 0.5 --skinning cpu --dq --out man-dq.png\n"
+      "  anima render CesiumMan.gltf --time 0.5 --debug axes,bounds --out man-debug.png");
   verb->add_option("file", opt->file, "Asset file")->required();
   verb->add_option("--clip", opt->clip, "Clip name or index (default: the first clip)");
   auto* time = verb->add_option("--time", opt->time_s, "Time in seconds (default 0)");
@@ -80,9 +83,18 @@ void add_render_verb(CLI::App& app) {
   verb->add_option("--skinning", opt->skinning, "Where meshes are skinned: gpu (default, vertex shader) or cpu")
       ->check(CLI::IsMember({"gpu", "cpu"}));
   verb->add_flag("--dq", opt->dual_quat, "Dual-quaternion skinning instead of linear blend (keeps volume under twist)");
+  auto* debug = verb->add_option("--debug", opt->debug,
+                   "Debug overlays, a comma list of axes, bounds (joint boxes, mesh box and sphere), normals, tangents")
+      // Checked while parsing: a misspelt layer is a usage error (exit 2), like --skinning.
+      ->check(CLI::Validator(
+          [](std::string& list) {
+            auto parsed = render::parse_debug_layers(list);
+            return parsed ? std::string() : parsed.error().message();
+          },
+          "LIST"));
   verb->add_option("--out", opt->out, "Output file: .png, .mp4 or .gif")->required();
 
-  add_verb(app, verb, [opt, frames]() -> int {
+  add_verb(app, verb, [opt, frames, debug]() -> int {
     const std::string out_ext = extension_of(opt->out);
     if (out_ext != ".png" && out_ext != ".mp4" && out_ext != ".gif")
       return report_error(make_error("cannot write '" + out_ext + "': use .png, .mp4 or .gif", {}, opt->out));
@@ -95,6 +107,12 @@ void add_render_verb(CLI::App& app) {
     }
     auto size = parse_size(opt->size);
     if (!size) return report_error(size.error());
+    render::DebugLayers layers;
+    if (debug->count() > 0) {
+      auto parsed = render::parse_debug_layers(opt->debug);
+      if (!parsed) return report_error(parsed.error());
+      layers = *parsed;
+    }
     if (opt->fps < 1 || opt->fps > 240) return report_error(make_error("--fps must be 1..240"));
     if (!std::isfinite(opt->time_s) || opt->time_s < 0.0f)
       return report_error(make_error("--time must be a finite number >= 0"));
@@ -171,6 +189,23 @@ void add_render_verb(CLI::App& app) {
     }
     auto renderer = render::SceneRenderer::create(**context, *asset, options);
     if (!renderer) return report_error(renderer.error().in_file(opt->file));
+    // Debug overlays: rebuilt per frame, drawn inside the renderer's frame with its depth.
+    std::optional<render::DebugScene> debug_scene;
+    std::unique_ptr<render::DebugDraw> debug_draw;
+    Status overlay_status = ok();
+    if (layers.any()) {
+      auto scene = render::DebugScene::create(*asset);
+      if (!scene) return report_error(scene.error().in_file(opt->file));
+      debug_scene.emplace(std::move(*scene));
+      auto dd = render::DebugDraw::create(**context);
+      if (!dd) return report_error(dd.error());
+      debug_draw = std::move(*dd);
+      (*renderer)->set_overlay([&](const render::Camera&, const mat4& view_projection) {
+        if (!overlay_status) return;
+        overlay_status = debug_scene->draw_depth_tested(*debug_draw, view_projection);
+        if (overlay_status) overlay_status = debug_scene->draw_on_top(*debug_draw, view_projection);
+      });
+    }
 
     std::optional<render::VideoWriter> video;
     if (out_ext != ".png") {
@@ -186,7 +221,10 @@ void add_render_verb(CLI::App& app) {
       for (std::size_t m = 0; m < morphs[f].size(); ++m)
         if (!morphs[f][m].empty())
           if (auto s = (*renderer)->set_morph_weights(m, morphs[f][m]); !s) return report_error(s.error().in_file(opt->file));
+      if (debug_scene)
+        if (auto s = debug_scene->update(**renderer, layers); !s) return report_error(s.error().in_file(opt->file));
       if (auto s = (*renderer)->render(cameras[f], frame); !s) return report_error(s.error());
+      if (!overlay_status) return report_error(overlay_status.error());
       if (video) {
         if (auto s = video->write(frame); !s) return report_error(s.error());
       } else {

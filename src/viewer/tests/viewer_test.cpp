@@ -1,5 +1,6 @@
 // The viewer opens a window (under Xvfb), loads CesiumMan, renders a few frames and writes a
-// screenshot that shows the model in the 3D view and the UI panel beside it.
+// screenshot that shows the model in the 3D view and the UI panel beside it; with debug layers
+// and a selected joint, their colours show in the 3D view.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -75,6 +76,63 @@ TEST(Viewer, ScreenshotShowsTheModelAndThePanels) {
   // A file that does not load is an error, not a crash.
   o.file = "/nonexistent/file.gltf";
   EXPECT_FALSE(viewer::run_viewer(o).has_value());
+}
+
+// Pixels of the 3D view (x >= 360) in the debug colours: the axes' pure red, green and blue, the
+// joint boxes' orange and the highlight's pink (written unconverted over the finished picture).
+struct DebugPixels {
+  std::size_t red = 0, green = 0, blue = 0, orange = 0, pink = 0;
+};
+DebugPixels debug_pixels(const Picture& p) {
+  DebugPixels d;
+  for (int y = 0; y < p.h; ++y)
+    for (int x = 360; x < p.w; ++x) {
+      const unsigned char* c = p.at(x, y);
+      const int r = c[0], g = c[1], b = c[2];
+      d.red += r > 150 && r - std::max(g, b) > 140;  // (not the pink: 255, 13, 128)
+      d.green += g > 150 && g - std::max(r, b) > 140;
+      d.blue += b > 150 && b - std::max(r, g) > 140;
+      d.orange += r > 220 && g > 130 && g < 210 && b < 60;
+      d.pink += r > 220 && g < 60 && b > 90 && b < 170;
+    }
+  return d;
+}
+
+TEST(Viewer, DebugLayersAndTheSelectedJointShowInTheView) {
+  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run -a)";
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const auto out = std::filesystem::temp_directory_path() / ("anima-view-debug-" + std::to_string(::getpid()) + ".png");
+  viewer::ViewerOptions o;
+  o.file = path;
+  o.width = 960;
+  o.height = 540;
+  o.screenshot_path = out;
+  o.after_frames = 3;
+  o.vsync = false;
+  auto st = viewer::run_viewer(o);
+  ASSERT_TRUE(st.has_value()) << st.error().message();
+  const DebugPixels off = debug_pixels(read_png(out));
+  o.debug_axes = true;
+  o.debug_bounds = true;
+  o.selected_joint = "node_12";  // CesiumMan's chest (unnamed in the file: the importer's name)
+  st = viewer::run_viewer(o);
+  ASSERT_TRUE(st.has_value()) << st.error().message();
+  const DebugPixels on = debug_pixels(read_png(out));
+  std::printf("[ viewer   ] debug pixels off: red %zu green %zu blue %zu orange %zu pink %zu; on: %zu %zu %zu %zu %zu\n",
+              off.red, off.green, off.blue, off.orange, off.pink, on.red, on.green, on.blue, on.orange, on.pink);
+  // 19 joints' axes (a few pixels each), 19 boxes' edges, the chest's bones and box.
+  EXPECT_GT(on.red, 60u);
+  EXPECT_GT(on.green, 60u);
+  EXPECT_GT(on.blue, 60u);
+  EXPECT_GT(on.orange, 300u);
+  EXPECT_GT(on.pink, 100u);
+  EXPECT_LT(off.red + off.green + off.blue + off.orange + off.pink, 20u);
+  if (!std::getenv("ANIMA_KEEP_SCREENSHOT")) std::filesystem::remove(out);
+  // A joint that does not exist is an error naming it.
+  o.selected_joint = "no_such_joint";
+  st = viewer::run_viewer(o);
+  ASSERT_FALSE(st.has_value());
+  EXPECT_NE(st.error().message().find("no_such_joint"), std::string::npos) << st.error().message();
 }
 
 }  // namespace

@@ -6,9 +6,11 @@
 //    pan (right or middle drag), zoom (wheel), F frames the model.
 //  - Panels: clips (click to cross-fade to one), timeline (play/pause/step/scrub/speed), the
 //    animation controller's tracks (weight, speed, enabled, cross-fade buttons), the skeleton
-//    tree (select a joint to see its transforms), display toggles (skeleton, wireframe, grid,
-//    normal maps, LBS/DQS, GPU/CPU skinning), morph-target weights, wrinkle-map region weights,
-//    stats (joints, vertices, materials' shading, update and render milliseconds).
+//    tree (select a joint to see its transforms; the selection is highlighted in the 3D view,
+//    where a click near a joint selects it), display toggles (skeleton, wireframe, grid, normal
+//    maps, joint axes, bounds, normals, tangents, LBS/DQS, GPU/CPU skinning), morph-target
+//    weights, wrinkle-map region weights, stats (joints, vertices, materials' shading, update
+//    and render milliseconds).
 //  - F12 (or the Screenshot button) writes the window to a PNG. With screenshot_path set, the
 //    viewer renders after_frames frames, writes the screenshot and returns (for tests under
 //    Xvfb: `xvfb-run -a anima view FILE --screenshot OUT.png --after-frames N`).
@@ -28,6 +30,10 @@ struct ViewerOptions {
   std::filesystem::path screenshot_path;  // non-empty: screenshot after after_frames, then exit
   int after_frames = 10;
   bool vsync = true;
+  // Debug drawing at start (the display panel toggles it): joint axes, bounds (per-joint boxes,
+  // the mesh's box and sphere), vertex normals, tangents and bitangents.
+  bool debug_axes = false, debug_bounds = false, debug_normals = false, debug_tangents = false;
+  std::string selected_joint;  // a joint name selected at start (highlighted); empty: none
 };
 
 // Runs until the window closes (or the screenshot is written). Errors: no display, no 4.5 core
