@@ -44,9 +44,10 @@ using u64 = std::uint64_t;
 
 constexpr u8 kMagic[8] = {'A', 'N', 'I', 'M', 'A', 0, '\r', '\n'};
 // Version 2 adds clip events and compressed / packed clip blocks; version 3 the optional
-// material_wrinkles section (Material::wrinkle_image). The writer writes the lowest version the
-// asset needs (1 when it has none of these), so such files stay readable by older readers.
-constexpr u32 kVersion = 3;
+// material_wrinkles section (Material::wrinkle_image); version 4 the optional material_maps
+// section (occlusion and emissive). The writer writes the lowest version the asset needs (1 when
+// it has none of these), so such files stay readable by older readers.
+constexpr u32 kVersion = 4;
 // Header flag 1: bytes [36, 40) hold f32 unit_m (metres per file unit); without it the unit is 1 m.
 constexpr u32 kFlagUnit = 1;
 constexpr std::size_t kUnitOffset = 36;
@@ -72,6 +73,7 @@ enum Section : u32 {
   kCompressedClip,  // version 2; one section per block, any number of them
   kPackedClip,      // version 2; likewise
   kMaterialWrinkles,  // version 3; optional: (material, wrinkle image) for materials that have one
+  kMaterialMaps,      // version 4; optional: occlusion and emissive of materials that have them
   kTypeCount
 };
 // The sections that appear exactly once: types 1..11 in version 1, 1..12 in version 2.
@@ -101,6 +103,7 @@ constexpr std::array<SectionInfo, kTypeCount> kSectionInfo = {{
     {"compressed_clip", 1},
     {"packed_clip", 1},
     {"material_wrinkles", 8},
+    {"material_maps", 32},
 }};
 
 constexpr u64 align_up(u64 x) { return (x + (kAlign - 1)) & ~static_cast<u64>(kAlign - 1); }
@@ -367,6 +370,7 @@ class Parser {
     all.reserve(section_count);
     const u32 known_types = version == 1   ? static_cast<u32>(kFixedV1)
                             : version == 2 ? static_cast<u32>(kPackedClip + 1)
+                            : version == 3 ? static_cast<u32>(kMaterialWrinkles + 1)
                                            : static_cast<u32>(kTypeCount);
     for (std::size_t i = 0; i < section_count; ++i) {
       const std::size_t e = kHeaderSize + i * kEntrySize;
@@ -590,6 +594,44 @@ class Parser {
         const std::int32_t img = r.i32();
         if (img < -1) return fail_at(kMaterialWrinkles, img_at, "image index " + std::to_string(img) + " (use -1 for none)");
         asset.materials[material].wrinkle_image = img;
+      }
+    }
+    // Version 4: occlusion and emissive, one record per material that has either, increasing.
+    if (sec_[kMaterialMaps].present) {
+      u64 next = 0;
+      for (u64 i = 0; i < sec_[kMaterialMaps].count; ++i) {
+        RecordReader r(bytes_, record_offset(kMaterialMaps, i));
+        const u64 at = r.at();
+        const u32 material = r.u32_();
+        if (material < next || material >= asset.materials.size())
+          return fail_at(kMaterialMaps, at,
+                         "material " + std::to_string(material) + " is out of range or out of order (" +
+                             std::to_string(asset.materials.size()) + " materials, increasing indices)");
+        next = u64{material} + 1;
+        Material& m = asset.materials[material];
+        // Image indices are checked here (Asset::validate predates these fields).
+        auto image = [&](int& out) -> Status {
+          const u64 img_at = r.at();
+          const std::int32_t img = r.i32();
+          if (img < -1 || img >= static_cast<std::int64_t>(asset.images.size()))
+            return fail_at(kMaterialMaps, img_at,
+                           "image index " + std::to_string(img) + " is out of range (" +
+                               std::to_string(asset.images.size()) + " images; -1 for none)");
+          out = img;
+          return ok();
+        };
+        ANIMA_CHECK(image(m.occlusion_image));
+        const u64 strength_at = r.at();
+        m.occlusion_strength = r.f32();
+        if (!(m.occlusion_strength >= 0.0f && m.occlusion_strength <= 1.0f))
+          return fail_at(kMaterialMaps, strength_at, "occlusion strength is not in 0..1");
+        ANIMA_CHECK(image(m.emissive_image));
+        const u64 emissive_at = r.at();
+        for (int c = 0; c < 3; ++c) m.emissive[c] = r.f32();
+        m.emissive_strength = r.f32();
+        for (float f : {m.emissive.x, m.emissive.y, m.emissive.z, m.emissive_strength})
+          if (!std::isfinite(f) || f < 0.0f)
+            return fail_at(kMaterialMaps, emissive_at, "emissive colour and strength must be finite and >= 0");
       }
     }
     return ok();
@@ -875,7 +917,27 @@ std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> co
       W::put_i32(wrinkles, asset.materials[i].wrinkle_image);
       ++wrinkle_count;
     }
-  const bool v3 = wrinkle_count > 0;
+  // Version 4: occlusion and emissive of the materials whose fields differ (bitwise) from the
+  // defaults, so every other asset is written exactly as before.
+  std::vector<u8> maps;
+  u32 maps_count = 0;
+  const Material defaults;
+  auto same_bits = [](const auto& a, const auto& b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+  for (std::size_t i = 0; i < asset.materials.size(); ++i) {
+    const Material& m = asset.materials[i];
+    if (m.occlusion_image == -1 && m.emissive_image == -1 && same_bits(m.occlusion_strength, defaults.occlusion_strength) &&
+        same_bits(m.emissive, defaults.emissive) && same_bits(m.emissive_strength, defaults.emissive_strength))
+      continue;
+    W::put_u32(maps, static_cast<u32>(i));
+    W::put_i32(maps, m.occlusion_image);
+    W::put_f32(maps, m.occlusion_strength);
+    W::put_i32(maps, m.emissive_image);
+    for (int c = 0; c < 3; ++c) W::put_f32(maps, m.emissive[c]);
+    W::put_f32(maps, m.emissive_strength);
+    ++maps_count;
+  }
+  const bool v4 = maps_count > 0;
+  const bool v3 = v4 || wrinkle_count > 0;
   const bool v2 = v3 || has_events || !compressed.empty() || !packed.empty();
   const std::size_t fixed = v2 ? kFixedV2 : kFixedV1;
 
@@ -901,7 +963,8 @@ std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> co
     table.push_back({u32(kCompressedClip + 1), c.bytes().data(), c.size_bytes(), block_count(c.size_bytes())});
   for (const PackedClip& p : packed)
     table.push_back({u32(kPackedClip + 1), p.bytes().data(), p.size_bytes(), block_count(p.size_bytes())});
-  if (v3) table.push_back({u32(kMaterialWrinkles + 1), wrinkles.data(), wrinkles.size(), wrinkle_count});
+  if (wrinkle_count > 0) table.push_back({u32(kMaterialWrinkles + 1), wrinkles.data(), wrinkles.size(), wrinkle_count});
+  if (v4) table.push_back({u32(kMaterialMaps + 1), maps.data(), maps.size(), maps_count});
 
   const u64 table_end = kHeaderSize + u64{table.size()} * kEntrySize;
   std::vector<u64> offsets(table.size());
@@ -915,7 +978,7 @@ std::vector<u8> serialize(const Asset& asset, std::span<const CompressedClip> co
   std::memcpy(out.data(), kMagic, sizeof kMagic);
   auto put32 = [&](std::size_t at, u32 v) { std::memcpy(out.data() + at, &v, 4); };
   auto put64 = [&](std::size_t at, u64 v) { std::memcpy(out.data() + at, &v, 8); };
-  put32(8, v3 ? 3u : v2 ? 2u : 1u);
+  put32(8, v4 ? 4u : v3 ? 3u : v2 ? 2u : 1u);
   put32(12, kEndianMarker);
   put32(16, static_cast<u32>(table.size()));
   // Metres are the default: such files keep flags 0 and stay byte-identical to older writers'.

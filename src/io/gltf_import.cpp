@@ -861,6 +861,27 @@ Status Converter::convert_images_and_materials() {
     ANIMA_TRY(mat.metallic_roughness_image, texture_image(gm.pbrMetallicRoughness.metallicRoughnessTexture.index,
                                                           where + ".pbrMetallicRoughness.metallicRoughnessTexture.index"));
     ANIMA_TRY(mat.normal_image, texture_image(gm.normalTexture.index, where + ".normalTexture.index"));
+    ANIMA_TRY(mat.occlusion_image, texture_image(gm.occlusionTexture.index, where + ".occlusionTexture.index"));
+    mat.occlusion_strength = static_cast<float>(gm.occlusionTexture.strength);
+    if (!std::isfinite(mat.occlusion_strength) || mat.occlusion_strength < 0.0f || mat.occlusion_strength > 1.0f)
+      return make_error("occlusion strength must be in 0..1", where + ".occlusionTexture.strength");
+    ANIMA_TRY(mat.emissive_image, texture_image(gm.emissiveTexture.index, where + ".emissiveTexture.index"));
+    if (gm.emissiveFactor.size() == 3)
+      mat.emissive = vec3(static_cast<float>(gm.emissiveFactor[0]), static_cast<float>(gm.emissiveFactor[1]),
+                          static_cast<float>(gm.emissiveFactor[2]));
+    if (!std::isfinite(mat.emissive.x + mat.emissive.y + mat.emissive.z) || glm::any(glm::lessThan(mat.emissive, vec3(0.0f))))
+      return make_error("emissiveFactor must be finite and >= 0", where + ".emissiveFactor");
+    // KHR_materials_emissive_strength: a multiplier on emissiveFactor (HDR emission).
+    if (auto ext = gm.extensions.find("KHR_materials_emissive_strength"); ext != gm.extensions.end() && ext->second.IsObject()) {
+      const tinygltf::Value& e = ext->second;
+      const std::string ep = where + ".extensions.KHR_materials_emissive_strength";
+      if (e.Has("emissiveStrength")) {
+        if (!e.Get("emissiveStrength").IsNumber()) return make_error("emissiveStrength is not a number", ep);
+        mat.emissive_strength = static_cast<float>(e.Get("emissiveStrength").GetNumberAsDouble());
+        if (!std::isfinite(mat.emissive_strength) || mat.emissive_strength < 0.0f)
+          return make_error("emissiveStrength must be finite and >= 0", ep);
+      }
+    }
     // KHR_materials_specular: dielectric F0 = 0.04 x specularColorFactor x specularFactor, the
     // colour texture as specular_image (the renderer's PBR path multiplies F0 by it).
     if (auto ext = gm.extensions.find("KHR_materials_specular"); ext != gm.extensions.end() && ext->second.IsObject()) {

@@ -15,6 +15,10 @@
 namespace anima::render {
 namespace {
 
+constexpr const char* kCpuInstancePoses =
+    "per-instance poses need GPU skinning (kGpuLinear or kGpuDualQuat); CPU skinning draws every instance with "
+    "the shared pose: call set_pose, or set_instances without poses";
+
 struct StaticVertex {
   vec2 uv;
   vec4 color;
@@ -173,10 +177,12 @@ struct SceneRenderer::Gpu {
   struct {
     GLint view_projection, palette_offset, joint_count, skinning, morph_offset, weight_offset, base_color, has_texture,
         base_texture, roughness, eye, shading, has_normal_map, normal_texture, has_wrinkle_map, wrinkle_texture,
-        wrinkle_weights, has_mr_map, mr_texture, has_specular_map, specular_texture, metallic, specular;
+        wrinkle_weights, has_mr_map, mr_texture, has_specular_map, specular_texture, metallic, specular,
+        has_occlusion_map, occlusion_texture, occlusion_strength, emissive, has_emissive_map, emissive_texture,
+        palette_stride, instanced;
   } mesh_u{};
   struct {
-    GLint palette_offset, joint_count, skinning, morph_offset, weight_offset;
+    GLint palette_offset, joint_count, skinning, morph_offset, weight_offset, palette_stride, instanced;
   } capture_u{};
   GLuint morph_offsets_ssbo = 0, morph_deltas_ssbo = 0, morph_weights_ssbo = 0;
   std::vector<float> morph_weights;  // all meshes' weights, back to back
@@ -191,7 +197,19 @@ struct SceneRenderer::Gpu {
   std::vector<GLuint> textures;         // per asset image as sRGB colour, 0 when unused
   std::vector<GLuint> linear_textures;  // per asset image as linear data (normal, metal-rough maps)
   GLuint palette_ssbo = 0, dq_ssbo = 0;
-  std::vector<mat4> palette;              // all meshes' palettes, back to back
+  // All meshes' palettes back to back (palette_size entries), once per instance block: one block
+  // when every instance shares set_pose's pose, instance_count blocks with per-instance poses.
+  std::vector<mat4> palette;
+  std::size_t palette_size = 1;
+  std::size_t palette_blocks = 1;
+  std::size_t palette_capacity = 0;       // entries the palette / dq storage buffers hold
+  // Instances: root transforms (one identity instance by default) in a storage buffer.
+  GLuint instance_ssbo = 0;
+  std::vector<mat4> instances{mat4(1.0f)};
+  std::size_t instance_capacity = 0;
+  bool instanced = false;                 // false: one instance at the identity
+  bool instance_poses = false;            // palette_blocks hold per-instance poses
+  GLint64 max_block = 16 << 20;           // GL_MAX_SHADER_STORAGE_BLOCK_SIZE
   std::vector<skin::DualQuatBone> dq;     // the same as dual quaternions (CPU skinning)
   std::vector<GpuDqBone> dq_gpu;          // and in the shader's layout
   bool dq_dirty = true;                   // dq / dq_gpu behind the palette
@@ -223,6 +241,7 @@ struct SceneRenderer::Gpu {
     for (GLuint t : linear_textures)
       if (t != 0) glDeleteTextures(1, &t);
     glDeleteBuffers(1, &palette_ssbo);
+    glDeleteBuffers(1, &instance_ssbo);
     glDeleteBuffers(1, &dq_ssbo);
     glDeleteBuffers(1, &morph_offsets_ssbo);
     glDeleteBuffers(1, &morph_deltas_ssbo);
@@ -274,7 +293,8 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
   auto loc = [](GLuint p, const char* n) { return glGetUniformLocation(p, n); };
   g.capture_u = {loc(g.capture_program, "u_palette_offset"), loc(g.capture_program, "u_joint_count"),
                  loc(g.capture_program, "u_skinning"), loc(g.capture_program, "u_morph_offset"),
-                 loc(g.capture_program, "u_weight_offset")};
+                 loc(g.capture_program, "u_weight_offset"), loc(g.capture_program, "u_palette_stride"),
+                 loc(g.capture_program, "u_instanced")};
   g.mesh_u = {loc(g.mesh_program, "u_view_projection"), loc(g.mesh_program, "u_palette_offset"),
               loc(g.mesh_program, "u_joint_count"),     loc(g.mesh_program, "u_skinning"),
               loc(g.mesh_program, "u_morph_offset"),    loc(g.mesh_program, "u_weight_offset"),
@@ -286,7 +306,11 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
               loc(g.mesh_program, "u_wrinkle_texture"), loc(g.mesh_program, "u_wrinkle_weights"),
               loc(g.mesh_program, "u_has_mr_map"),      loc(g.mesh_program, "u_mr_texture"),
               loc(g.mesh_program, "u_has_specular_map"), loc(g.mesh_program, "u_specular_texture"),
-              loc(g.mesh_program, "u_metallic"),        loc(g.mesh_program, "u_specular")};
+              loc(g.mesh_program, "u_metallic"),        loc(g.mesh_program, "u_specular"),
+              loc(g.mesh_program, "u_has_occlusion_map"), loc(g.mesh_program, "u_occlusion_texture"),
+              loc(g.mesh_program, "u_occlusion_strength"), loc(g.mesh_program, "u_emissive"),
+              loc(g.mesh_program, "u_has_emissive_map"), loc(g.mesh_program, "u_emissive_texture"),
+              loc(g.mesh_program, "u_palette_stride"), loc(g.mesh_program, "u_instanced")};
   g.grid_u = {loc(g.grid_program, "u_view_projection"), loc(g.grid_program, "u_center"),
               loc(g.grid_program, "u_half_size"),       loc(g.grid_program, "u_cell"),
               loc(g.grid_program, "u_fade_radius"),     loc(g.grid_program, "u_shadow_center"),
@@ -299,11 +323,23 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
                                      std::pair{"normal_image", material.normal_image},
                                      std::pair{"metallic_roughness_image", material.metallic_roughness_image},
                                      std::pair{"specular_image", material.specular_image},
-                                     std::pair{"wrinkle_image", material.wrinkle_image}})
+                                     std::pair{"wrinkle_image", material.wrinkle_image},
+                                     std::pair{"occlusion_image", material.occlusion_image},
+                                     std::pair{"emissive_image", material.emissive_image}})
       if (img < -1 || img >= static_cast<int>(asset.images.size()))
         return make_error(std::string(field) + " " + std::to_string(img) + " is out of range (the asset has " +
                               std::to_string(asset.images.size()) + " images; -1 for none)",
                           "material '" + material.name + "'");
+
+  // Occlusion and emission factors (glTF's ranges; the shader trusts them).
+  for (const Material& material : asset.materials) {
+    if (!(material.occlusion_strength >= 0.0f && material.occlusion_strength <= 1.0f))
+      return make_error("occlusion_strength " + std::to_string(material.occlusion_strength) + " is not in 0..1",
+                        "material '" + material.name + "'");
+    const vec3 e = material.emissive * material.emissive_strength;
+    if (!std::isfinite(e.x + e.y + e.z) || material.emissive_strength < 0.0f || glm::any(glm::lessThan(material.emissive, vec3(0.0f))))
+      return make_error("emissive and emissive_strength must be finite and >= 0", "material '" + material.name + "'");
+  }
 
   // Meshes.
   const std::size_t joints = asset.skeleton.joint_count();
@@ -430,14 +466,13 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
                              s.material});
     }
   }
-  g.palette.assign(static_cast<std::size_t>(std::max(palette_size, 1)), mat4(1.0f));
-  glCreateBuffers(1, &g.palette_ssbo);
-  glNamedBufferStorage(g.palette_ssbo, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data(),
-                       GL_DYNAMIC_STORAGE_BIT);
+  g.palette_size = static_cast<std::size_t>(std::max(palette_size, 1));
+  g.palette.assign(g.palette_size, mat4(1.0f));
   // Deltas past the driver's storage-block limit cannot be read by the shader: such assets morph
   // on the CPU (the spec guarantees 16 MiB; Mesa gives 128 MiB).
   GLint64 max_block = 0;
   glGetInteger64v(GL_MAX_SHADER_STORAGE_BLOCK_SIZE, &max_block);
+  g.max_block = max_block;
   if (morph_deltas.size() * sizeof(GpuMorphDelta) > static_cast<std::uint64_t>(max_block) ||
       morph_offsets.size() * 4 > static_cast<std::uint64_t>(max_block)) {
     for (MeshGpu& m : g.meshes) m.morph_offset = -1;
@@ -457,11 +492,7 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
   make_ssbo(g.morph_weights_ssbo, g.morph_weights.data(), g.morph_weights.size() * 4, GL_DYNAMIC_STORAGE_BIT);
   for (std::size_t i = 0; i < asset.meshes.size(); ++i)
     if (!asset.meshes[i].default_morph_weights.empty()) ANIMA_CHECK(r->set_morph_weights(i, asset.meshes[i].default_morph_weights));
-  g.dq.assign(g.palette.size(), skin::DualQuatBone{});
-  g.dq_gpu.assign(g.palette.size(), GpuDqBone{vec4(0, 0, 0, 1), vec4(0.0f), vec4(1, 0, 0, 0), vec4(0, 1, 0, 0), vec4(0, 0, 1, 0)});
-  glCreateBuffers(1, &g.dq_ssbo);
-  glNamedBufferStorage(g.dq_ssbo, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data(),
-                       GL_DYNAMIC_STORAGE_BIT);
+  ANIMA_CHECK(r->reserve_instances(1, 1));
 
   // Textures, only for images a material uses: colour maps (base colour, specular) as sRGB (the
   // sampler returns linear values), data maps (normal, wrinkle, metal-rough) as linear RGBA8.
@@ -488,6 +519,8 @@ Result<std::unique_ptr<SceneRenderer>> SceneRenderer::create(const GlContext& co
   for (const Material& material : asset.materials) {
     upload(material.base_color_image, true);
     upload(material.specular_image, true);
+    upload(material.emissive_image, true);
+    upload(material.occlusion_image, false);
     upload(material.normal_image, false);
     upload(material.wrinkle_image, false);
     upload(material.metallic_roughness_image, false);
@@ -603,6 +636,10 @@ const char* to_string(Shading s) {
   return "?";
 }
 
+float SceneRenderer::scene_size() const { return gpu_->scene_size; }
+
+std::span<const mat4> SceneRenderer::pose() const { return gpu_->model; }
+
 bool SceneRenderer::has_tangents(std::size_t mesh) const {
   return mesh < gpu_->meshes.size() && !gpu_->meshes[mesh].base_tangents.empty();
 }
@@ -643,19 +680,21 @@ Status SceneRenderer::update_dual_quats() {
   Gpu& g = *gpu_;
   if (!g.dq_dirty) return ok();
   const std::size_t joints = asset_.skeleton.joint_count();
-  for (const MeshGpu& m : g.meshes) {
-    if (m.joint_count == 0) continue;
-    const std::size_t off = static_cast<std::size_t>(m.palette_offset);
-    ANIMA_CHECK(skin::build_dual_quat_palette(std::span<const mat4>(g.palette.data() + off, joints),
-                                              std::span<skin::DualQuatBone>(g.dq.data() + off, joints)));
-    for (std::size_t j = 0; j < joints; ++j) {
-      const skin::DualQuatBone& b = g.dq[off + j];
-      g.dq_gpu[off + j] = {vec4(b.dq.real.x, b.dq.real.y, b.dq.real.z, b.dq.real.w),
-                           vec4(b.dq.dual.x, b.dq.dual.y, b.dq.dual.z, b.dq.dual.w), vec4(b.scale[0], 0.0f),
-                           vec4(b.scale[1], 0.0f), vec4(b.scale[2], 0.0f)};
+  for (std::size_t block = 0; block < g.palette_blocks; ++block)
+    for (const MeshGpu& m : g.meshes) {
+      if (m.joint_count == 0) continue;
+      const std::size_t off = block * g.palette_size + static_cast<std::size_t>(m.palette_offset);
+      ANIMA_CHECK(skin::build_dual_quat_palette(std::span<const mat4>(g.palette.data() + off, joints),
+                                                std::span<skin::DualQuatBone>(g.dq.data() + off, joints)));
+      for (std::size_t j = 0; j < joints; ++j) {
+        const skin::DualQuatBone& b = g.dq[off + j];
+        g.dq_gpu[off + j] = {vec4(b.dq.real.x, b.dq.real.y, b.dq.real.z, b.dq.real.w),
+                             vec4(b.dq.dual.x, b.dq.dual.y, b.dq.dual.z, b.dq.dual.w), vec4(b.scale[0], 0.0f),
+                             vec4(b.scale[1], 0.0f), vec4(b.scale[2], 0.0f)};
+      }
     }
-  }
-  glNamedBufferSubData(g.dq_ssbo, 0, static_cast<GLsizeiptr>(g.dq_gpu.size() * sizeof(GpuDqBone)), g.dq_gpu.data());
+  glNamedBufferSubData(g.dq_ssbo, 0, static_cast<GLsizeiptr>(g.palette_blocks * g.palette_size * sizeof(GpuDqBone)),
+                       g.dq_gpu.data());
   g.dq_dirty = false;
   return ok();
 }
@@ -734,6 +773,8 @@ Status SceneRenderer::resize(int width, int height) {
   return check_gl("creating framebuffers");
 }
 
+void SceneRenderer::finish() const { glFinish(); }
+
 Status SceneRenderer::present(unsigned target_fbo, int x, int y) {
   const Gpu& g = *gpu_;
   const int w = options_.width, h = options_.height;
@@ -752,6 +793,7 @@ void SceneRenderer::bind_storage() {
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 2, g.morph_offsets_ssbo);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 3, g.morph_deltas_ssbo);
   glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 4, g.morph_weights_ssbo);
+  glBindBufferBase(GL_SHADER_STORAGE_BUFFER, 5, g.instance_ssbo);
 }
 
 Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> positions, std::span<vec3> normals) {
@@ -767,6 +809,7 @@ Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> p
   if (positions.size() != n || normals.size() != n || (!tangents.empty() && tangents.size() != n))
     return make_error("capture_vertices: spans need " + std::to_string(n) + " vertices (tangents: " +
                       std::to_string(n) + " or none)");
+  if (g.instance_poses && on_cpu(options_.skinning)) return make_error(kCpuInstancePoses);
   ANIMA_CHECK(prepare_vertices());
   GLuint tfb = 0;
   glCreateBuffers(1, &tfb);
@@ -777,6 +820,8 @@ Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> p
   glUniform1i(g.capture_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
   glUniform1i(g.capture_u.morph_offset, morph_on_gpu(options_, m) ? m.morph_offset : -1);
   glUniform1i(g.capture_u.weight_offset, m.weight_offset);
+  glUniform1i(g.capture_u.palette_stride, g.instance_poses ? static_cast<GLint>(g.palette_size) : 0);
+  glUniform1i(g.capture_u.instanced, g.instanced ? 1 : 0);  // a plain draw: gl_InstanceID 0
   bind_storage();
   glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, tfb);
   glEnable(GL_RASTERIZER_DISCARD);
@@ -805,6 +850,99 @@ Status SceneRenderer::capture_vertices(std::size_t mesh_index, std::span<vec3> p
   return check_gl("capturing skinned vertices");
 }
 
+// Palette block `block` from joint model transforms (joint_count of them); CPU-skinned meshes
+// are redone when block 0 (the one they use) changes.
+void SceneRenderer::write_palette(std::size_t block, std::span<const mat4> model) {
+  Gpu& g = *gpu_;
+  const std::size_t joints = asset_.skeleton.joint_count();
+  for (std::size_t i = 0; i < asset_.meshes.size(); ++i) {
+    MeshGpu& m = g.meshes[i];
+    if (m.joint_count == 0) continue;
+    const std::vector<mat4>& inverse_bind = asset_.meshes[i].inverse_bind;
+    mat4* out = g.palette.data() + block * g.palette_size + static_cast<std::size_t>(m.palette_offset);
+    for (std::size_t j = 0; j < joints; ++j) out[j] = model[j] * inverse_bind[j];
+    if (block == 0 && on_cpu(options_.skinning)) m.dirty = true;
+  }
+}
+
+// Storage for `instances` root transforms and `blocks` palette blocks: grows (allocates) only
+// past the largest size seen, so a crowd of a steady size updates without allocating.
+Status SceneRenderer::reserve_instances(std::size_t instances, std::size_t blocks) {
+  Gpu& g = *gpu_;
+  const std::size_t entries = blocks * g.palette_size;
+  if (entries > g.palette_capacity) {
+    g.palette.resize(entries, mat4(1.0f));
+    g.dq.resize(entries, skin::DualQuatBone{});
+    g.dq_gpu.resize(entries, GpuDqBone{vec4(0, 0, 0, 1), vec4(0.0f), vec4(1, 0, 0, 0), vec4(0, 1, 0, 0), vec4(0, 0, 1, 0)});
+    // Immutable storage cannot grow: new buffers (bound again by every draw).
+    glDeleteBuffers(1, &g.palette_ssbo);
+    glDeleteBuffers(1, &g.dq_ssbo);
+    glCreateBuffers(1, &g.palette_ssbo);
+    glNamedBufferStorage(g.palette_ssbo, static_cast<GLsizeiptr>(entries * sizeof(mat4)), g.palette.data(),
+                         GL_DYNAMIC_STORAGE_BIT);
+    glCreateBuffers(1, &g.dq_ssbo);
+    glNamedBufferStorage(g.dq_ssbo, static_cast<GLsizeiptr>(entries * sizeof(GpuDqBone)), g.dq_gpu.data(),
+                         GL_DYNAMIC_STORAGE_BIT);
+    g.palette_capacity = entries;
+    g.dq_dirty = true;
+  }
+  if (instances > g.instance_capacity) {
+    glDeleteBuffers(1, &g.instance_ssbo);
+    glCreateBuffers(1, &g.instance_ssbo);
+    const std::vector<mat4> identity(instances, mat4(1.0f));
+    glNamedBufferStorage(g.instance_ssbo, static_cast<GLsizeiptr>(instances * sizeof(mat4)), identity.data(),
+                         GL_DYNAMIC_STORAGE_BIT);
+    g.instance_capacity = instances;
+  }
+  return check_gl("sizing the instance buffers");
+}
+
+Status SceneRenderer::set_instances(std::span<const mat4> transforms, std::span<const mat4> poses) {
+  Gpu& g = *gpu_;
+  const std::size_t joints = asset_.skeleton.joint_count();
+  const std::size_t n = transforms.size();
+  if (n == 0) {
+    if (!poses.empty()) return make_error("set_instances: " + std::to_string(poses.size()) + " poses for 0 instances");
+    g.instances.resize(1);
+    g.instances[0] = mat4(1.0f);
+    g.instanced = false;
+    return g.instance_poses ? set_pose(g.model) : ok();  // back to the shared pose in block 0
+  }
+  if (!poses.empty() && poses.size() != n * joints)
+    return make_error("set_instances: " + std::to_string(poses.size()) + " pose transforms for " + std::to_string(n) +
+                      " instances x " + std::to_string(joints) + " joints (or none: all share set_pose's)");
+  if (!poses.empty() && on_cpu(options_.skinning)) return make_error(kCpuInstancePoses);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 4; ++c)
+      if (!std::isfinite(transforms[i][c].x + transforms[i][c].y + transforms[i][c].z + transforms[i][c].w))
+        return make_error("set_instances: instance " + std::to_string(i) + "'s transform is not finite");
+  const std::size_t blocks = poses.empty() ? 1 : n;
+  const std::uint64_t palette_bytes = std::uint64_t{blocks} * g.palette_size * sizeof(GpuDqBone);
+  if (palette_bytes > static_cast<std::uint64_t>(g.max_block) || std::uint64_t{n} * sizeof(mat4) > static_cast<std::uint64_t>(g.max_block))
+    return make_error("set_instances: " + std::to_string(n) + " instances need " + std::to_string(palette_bytes) +
+                      " bytes of palette, more than the driver's storage block limit (" + std::to_string(g.max_block) +
+                      " bytes)");
+  ANIMA_CHECK(reserve_instances(n, blocks));
+  g.instances.resize(n);
+  std::copy(transforms.begin(), transforms.end(), g.instances.begin());
+  glNamedBufferSubData(g.instance_ssbo, 0, static_cast<GLsizeiptr>(n * sizeof(mat4)), g.instances.data());
+  g.instanced = true;
+  if (!poses.empty()) {
+    for (std::size_t i = 0; i < n; ++i) write_palette(i, poses.subspan(i * joints, joints));
+    g.palette_blocks = n;
+    g.instance_poses = true;
+    glNamedBufferSubData(g.palette_ssbo, 0, static_cast<GLsizeiptr>(n * g.palette_size * sizeof(mat4)), g.palette.data());
+    g.dq_dirty = true;
+  } else if (g.instance_poses) {
+    ANIMA_CHECK(set_pose(g.model));  // block 0 held instance 0's pose: back to the shared one
+  }
+  return check_gl("uploading instances");
+}
+
+std::size_t SceneRenderer::instance_count() const { return gpu_->instances.size(); }
+
+std::span<const mat4> SceneRenderer::instance_transforms() const { return gpu_->instances; }
+
 Status SceneRenderer::set_pose(std::span<const mat4> model) {
   Gpu& g = *gpu_;
   const std::size_t joints = asset_.skeleton.joint_count();
@@ -812,15 +950,11 @@ Status SceneRenderer::set_pose(std::span<const mat4> model) {
     return make_error("set_pose: " + std::to_string(model.size()) + " model transforms for " + std::to_string(joints) +
                       " joints");
   if (model.data() != g.model.data()) std::copy(model.begin(), model.end(), g.model.begin());
-  for (std::size_t i = 0; i < asset_.meshes.size(); ++i) {
-    const MeshGpu& m = g.meshes[i];
-    if (m.joint_count == 0) continue;
-    const std::vector<mat4>& inverse_bind = asset_.meshes[i].inverse_bind;
-    const std::size_t off = static_cast<std::size_t>(m.palette_offset);
-    for (std::size_t j = 0; j < joints; ++j) g.palette[off + j] = model[j] * inverse_bind[j];
-    if (on_cpu(options_.skinning)) g.meshes[i].dirty = true;
-  }
-  glNamedBufferSubData(g.palette_ssbo, 0, static_cast<GLsizeiptr>(g.palette.size() * sizeof(mat4)), g.palette.data());
+  // The shared pose: palette block 0, which every instance reads (per-instance poses end here).
+  write_palette(0, model);
+  g.palette_blocks = 1;
+  g.instance_poses = false;
+  glNamedBufferSubData(g.palette_ssbo, 0, static_cast<GLsizeiptr>(g.palette_size * sizeof(mat4)), g.palette.data());
   g.dq_dirty = true;  // dual quaternions are built when a dual-quaternion mode draws
 
   // Blob shadow under the joints' horizontal centroid.
@@ -894,6 +1028,7 @@ Status SceneRenderer::render(const Camera& camera, Image& out) {
 
 Status SceneRenderer::draw(const Camera& camera) {
   Gpu& g = *gpu_;
+  if (g.instance_poses && on_cpu(options_.skinning)) return make_error(kCpuInstancePoses);
   const int w = options_.width, h = options_.height;
   const mat4 view_projection = camera.view_projection(static_cast<float>(w) / static_cast<float>(h));
   const GLuint target = g.samples > 1 ? g.msaa_fbo : g.resolve_fbo;
@@ -922,6 +1057,9 @@ Status SceneRenderer::draw(const Camera& camera) {
   glPolygonMode(GL_FRONT_AND_BACK, options_.wireframe ? GL_LINE : GL_FILL);
   glUseProgram(g.mesh_program);
   glUniform1i(g.mesh_u.skinning, dual_quat(options_.skinning) ? 1 : 0);
+  glUniform1i(g.mesh_u.palette_stride, g.instance_poses ? static_cast<GLint>(g.palette_size) : 0);
+  glUniform1i(g.mesh_u.instanced, g.instanced ? 1 : 0);
+  const GLsizei instance_count = static_cast<GLsizei>(g.instances.size());
   bind_storage();
   glUniformMatrix4fv(g.mesh_u.view_projection, 1, GL_FALSE, glm::value_ptr(view_projection));
   glUniform3fv(g.mesh_u.eye, 1, glm::value_ptr(camera.eye));
@@ -930,6 +1068,8 @@ Status SceneRenderer::draw(const Camera& camera) {
   glUniform1i(g.mesh_u.wrinkle_texture, 2);
   glUniform1i(g.mesh_u.mr_texture, 3);
   glUniform1i(g.mesh_u.specular_texture, 4);
+  glUniform1i(g.mesh_u.occlusion_texture, 5);
+  glUniform1i(g.mesh_u.emissive_texture, 6);
   static const Material kDefaultMaterial{.name = "default", .base_color = vec4(0.8f, 0.8f, 0.8f, 1.0f), .roughness = 0.7f};
   for (std::size_t i = 0; i < g.meshes.size(); ++i) {
     const MeshGpu& m = g.meshes[i];
@@ -971,8 +1111,19 @@ Status SceneRenderer::draw(const Camera& camera) {
       glBindTextureUnit(2, wrinkle_tex);
       glBindTextureUnit(3, mr_tex);
       glBindTextureUnit(4, spec_tex);
-      glDrawElements(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
-                     reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u));
+      const GLuint occlusion_tex = linear(material.occlusion_image);
+      const int emi = material.emissive_image;
+      const GLuint emissive_tex = emi >= 0 && static_cast<std::size_t>(emi) < g.textures.size() ? g.textures[static_cast<std::size_t>(emi)] : 0;
+      glUniform1i(g.mesh_u.has_occlusion_map, occlusion_tex != 0 ? 1 : 0);
+      glUniform1f(g.mesh_u.occlusion_strength, material.occlusion_strength);
+      glUniform1i(g.mesh_u.has_emissive_map, emissive_tex != 0 ? 1 : 0);
+      const vec3 emissive = material.emissive * material.emissive_strength;
+      glUniform3fv(g.mesh_u.emissive, 1, glm::value_ptr(emissive));
+      glBindTextureUnit(5, occlusion_tex);
+      glBindTextureUnit(6, emissive_tex);
+      glDrawElementsInstanced(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT,
+                              reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u),
+                              instance_count);
     }
   }
 
@@ -996,6 +1147,25 @@ Status SceneRenderer::draw(const Camera& camera) {
     glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
+  }
+
+  // The host's overlay (debug drawing) sees the scene's depth; then the state is put back.
+  if (overlay_) {
+    glBindVertexArray(0);
+    overlay_(camera, view_projection);
+    glBindFramebuffer(GL_FRAMEBUFFER, target);
+    glViewport(0, 0, w, h);
+    glDisable(GL_SCISSOR_TEST);  // also clips the resolve blit below
+    glDisable(GL_STENCIL_TEST);
+    glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    glEnable(GL_FRAMEBUFFER_SRGB);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LESS);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
+    glUseProgram(0);
   }
 
   // Skeleton on top: a fresh depth buffer so bones hide each other but not behind the mesh.

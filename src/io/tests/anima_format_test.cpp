@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <new>
 #include <random>
 #include <string>
@@ -311,6 +312,11 @@ void expect_same_asset(const Asset& a, const Asset& b) {
     EXPECT_EQ(x.metallic_roughness_image, y.metallic_roughness_image);
     EXPECT_EQ(x.specular_image, y.specular_image);
     EXPECT_EQ(x.wrinkle_image, y.wrinkle_image);
+    EXPECT_EQ(x.occlusion_image, y.occlusion_image);
+    EXPECT_TRUE(same_bits(x.occlusion_strength, y.occlusion_strength, "occlusion_strength"));
+    EXPECT_EQ(x.emissive_image, y.emissive_image);
+    EXPECT_TRUE(same_bits(x.emissive, y.emissive, "emissive"));
+    EXPECT_TRUE(same_bits(x.emissive_strength, y.emissive_strength, "emissive_strength"));
   }
   ASSERT_EQ(a.images.size(), b.images.size());
   for (std::size_t i = 0; i < a.images.size(); ++i) {
@@ -398,6 +404,76 @@ TEST(AnimaFormat, WrinkleMapsNeedVersion3AndRoundTrip) {
   r = parse(bad);
   ASSERT_TRUE(fails_cleanly(r));
   EXPECT_NE(r.error().message().find("in a version 2 file"), std::string::npos) << r.error().message();
+}
+
+// Occlusion and emissive (Material::occlusion_* / emissive*) live in the optional version 4
+// section material_maps; assets without them are written exactly as before.
+TEST(AnimaFormat, OcclusionAndEmissiveNeedVersion4AndRoundTrip) {
+  Asset a = make_rich_asset();
+  a.materials[1].wrinkle_image = 1;  // a version 3 asset: its bytes must not change
+  const Bytes v3 = io::serialize_anima(a);
+  EXPECT_EQ(get<std::uint32_t>(v3, 8), 3u);
+  a.materials[0].occlusion_image = 1;
+  a.materials[0].occlusion_strength = 0.625f;
+  a.materials[0].emissive_image = 0;
+  a.materials[0].emissive = {0.5f, 0.25f, 2.0f};
+  a.materials[0].emissive_strength = 3.5f;
+  const Bytes bytes = io::serialize_anima(a);
+  EXPECT_EQ(get<std::uint32_t>(bytes, 8), 4u);
+  const Entry e = entry_of(bytes, 16);
+  EXPECT_EQ(e.count, 1u);  // material 1 keeps the defaults: no record
+  EXPECT_EQ(e.size, 32u);
+  EXPECT_EQ(get<std::uint32_t>(bytes, e.offset), 0u);           // material 0
+  EXPECT_EQ(get<std::int32_t>(bytes, e.offset + 4), 1);         // occlusion image
+  EXPECT_EQ(get<float>(bytes, e.offset + 8), 0.625f);           // strength
+  EXPECT_EQ(get<std::int32_t>(bytes, e.offset + 12), 0);        // emissive image
+  EXPECT_EQ(get<float>(bytes, e.offset + 24), 2.0f);            // emissive blue
+  EXPECT_EQ(get<float>(bytes, e.offset + 28), 3.5f);            // emissive strength
+  EXPECT_EQ(entry_of(bytes, 15).count, 1u);                     // the wrinkles stay in their section
+  auto b = parse(bytes);
+  ASSERT_TRUE(b.has_value()) << b.error().message();
+  expect_same_asset(a, *b);
+  EXPECT_EQ(b->materials[0].emissive_strength, 3.5f);
+  EXPECT_EQ(b->materials[1].occlusion_image, -1);
+  EXPECT_EQ(b->materials[1].emissive, vec3(0.0f));
+  EXPECT_EQ(io::serialize_anima(*b), bytes);
+  // A factor alone (no texture) is enough to need the section.
+  Asset only_factor = make_rich_asset();
+  only_factor.materials[1].emissive = {0.0f, 0.0f, 0.125f};
+  auto c = parse(io::serialize_anima(only_factor));
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  EXPECT_EQ(c->materials[1].emissive.z, 0.125f);
+  // Older files still read, with the defaults.
+  auto old = parse(v3);
+  ASSERT_TRUE(old.has_value()) << old.error().message();
+  EXPECT_EQ(old->materials[0].occlusion_image, -1);
+  EXPECT_EQ(old->materials[0].occlusion_strength, 1.0f);
+  EXPECT_EQ(old->materials[0].emissive, vec3(0.0f));
+  EXPECT_EQ(old->materials[0].emissive_strength, 1.0f);
+  // Damage: each is refused with the section named.
+  auto damaged = [&](std::size_t at, auto value, const char* expect) {
+    Bytes bad = bytes;
+    set<decltype(value)>(bad, e.offset + at, value);
+    fix_crcs(bad);
+    auto r = parse(bad);
+    ASSERT_TRUE(fails_cleanly(r)) << "byte " << at;
+    EXPECT_NE(r.error().message().find("material_maps"), std::string::npos) << r.error().message();
+    EXPECT_NE(r.error().message().find(expect), std::string::npos) << r.error().message();
+  };
+  damaged(0, std::uint32_t{5}, "out of range");          // no material 5
+  damaged(4, std::int32_t{-2}, "image index -2");        // occlusion image below -1
+  damaged(4, std::int32_t{2}, "image index 2");          // only 2 images
+  damaged(8, 1.5f, "occlusion strength");
+  damaged(12, std::int32_t{7}, "image index 7");         // emissive image
+  damaged(16, -1.0f, "emissive");
+  damaged(28, std::numeric_limits<float>::infinity(), "emissive");
+  // The section in a version 3 file is unknown there.
+  Bytes bad = bytes;
+  set<std::uint32_t>(bad, 8, 3);
+  fix_crcs(bad);
+  auto r = parse(bad);
+  ASSERT_TRUE(fails_cleanly(r));
+  EXPECT_NE(r.error().message().find("in a version 3 file"), std::string::npos) << r.error().message();
 }
 
 TEST(AnimaFormat, HeaderAndTableFollowTheDocumentedLayout) {
@@ -548,14 +624,14 @@ TEST(AnimaFormat, EveryTruncationFails) {
 
 TEST(AnimaFormat, NewerVersionIsNamed) {
   Bytes b = io::serialize_anima(make_rich_asset());
-  set<std::uint32_t>(b, 8, 4);
+  set<std::uint32_t>(b, 8, 5);
   auto r = parse(b);
   ASSERT_TRUE(fails_cleanly(r));
-  EXPECT_NE(r.error().what.find("written by a newer anima (version 4), this one reads 3"), std::string::npos)
+  EXPECT_NE(r.error().what.find("written by a newer anima (version 5), this one reads 4"), std::string::npos)
       << r.error().message();
   fix_crcs(b);  // same answer whether or not the header CRC matches
   r = parse(b);
-  EXPECT_NE(r.error().what.find("newer anima (version 4)"), std::string::npos) << r.error().message();
+  EXPECT_NE(r.error().what.find("newer anima (version 5)"), std::string::npos) << r.error().message();
   set<std::uint32_t>(b, 8, 0);
   EXPECT_TRUE(fails_cleanly(parse(b)));
   // A version 1 file relabelled as version 2 lacks the clip_events section: refused, not misread.

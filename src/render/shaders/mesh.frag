@@ -8,6 +8,9 @@
 //     metallic = factor x B, roughness = factor x G of the metal-rough texture.
 // Normal maps (tangent space, linear) and wrinkle maps (a second normal map blended over the
 // first by per-vertex region masks x per-draw region weights) perturb the normal in all three.
+// An occlusion map (R, linear) scales the ambient (indirect) light only, by
+// 1 + strength x (R - 1); emission (factor x strength x sRGB texture) is added after lighting,
+// before the tone mapping, in all three.
 in vec3 v_position;
 in vec3 v_normal;
 in vec4 v_tangent;
@@ -32,6 +35,12 @@ uniform int u_has_specular_map;
 uniform sampler2D u_specular_texture; // sRGB
 uniform float u_metallic;
 uniform vec3 u_specular;              // dielectric F0 (glTF's 0.04 by default)
+uniform int u_has_occlusion_map;
+uniform sampler2D u_occlusion_texture;  // linear: R
+uniform float u_occlusion_strength;
+uniform vec3 u_emissive;                // linear: factor x strength; zero for none
+uniform int u_has_emissive_map;
+uniform sampler2D u_emissive_texture;   // sRGB
 
 out vec4 o_color;
 
@@ -91,6 +100,11 @@ void main() {
   if (u_has_normal_map != 0 || u_has_wrinkle_map != 0) n = mapped_normal(n);
   if (!gl_FrontFacing) n = -n;  // meshes are drawn two-sided: winding is not trusted
   vec3 v = normalize(u_eye - v_position);
+  // Exactly 1 without a map, so materials without one shade as before (golden images).
+  float occlusion = u_has_occlusion_map != 0
+                        ? 1.0 + u_occlusion_strength * (texture(u_occlusion_texture, v_uv).r - 1.0)
+                        : 1.0;
+  vec3 ambient = occlusion * mix(kGroundColor, kSkyColor, n.y * 0.5 + 0.5);
 
   vec3 color;
   if (u_shading == 2) {
@@ -102,7 +116,6 @@ void main() {
     vec3 f0 = mix(min(dielectric, vec3(1.0)), base.rgb, metallic);
     vec3 diffuse = base.rgb * (1.0 - metallic);
     float nv = max(dot(n, v), 0.0);
-    vec3 ambient = mix(kGroundColor, kSkyColor, n.y * 0.5 + 0.5);
     vec3 env_f = f0 + (max(vec3(1.0 - roughness), f0) - f0) * pow(1.0 - nv, 5.0);
     float rim = pow(1.0 - nv, 3.0) * max(dot(n, kRimDirection) + 0.3, 0.0);
     color = ambient * (diffuse + env_f * (1.0 - 0.7 * roughness)) +
@@ -114,7 +127,6 @@ void main() {
     float key = max(dot(n, kKeyDirection), 0.0);
     float fill = max(dot(n, kFillDirection), 0.0);
     float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0) * max(dot(n, kRimDirection) + 0.3, 0.0);
-    vec3 ambient = mix(kGroundColor, kSkyColor, n.y * 0.5 + 0.5);
     float key_spec = key > 0.0 ? pow(max(dot(n, normalize(kKeyDirection + v)), 0.0), shininess) : 0.0;
     float fill_spec = fill > 0.0 ? pow(max(dot(n, normalize(kFillDirection + v)), 0.0), shininess) : 0.0;
     color = base.rgb * (ambient + key * kKeyColor + fill * kFillColor) +
@@ -126,12 +138,14 @@ void main() {
     float key = max(dot(n, kKeyDirection), 0.0);
     float fill = max(dot(n, kFillDirection), 0.0);
     float rim = pow(1.0 - max(dot(n, v), 0.0), 3.0) * max(dot(n, kRimDirection) + 0.3, 0.0);
-    vec3 ambient = mix(kGroundColor, kSkyColor, n.y * 0.5 + 0.5);
 
     color = base.rgb * (ambient + key * kKeyColor + fill * kFillColor) +
             specular_strength * pow(max(dot(n, h), 0.0), shininess) * key * kKeyColor +
             rim * kRimColor * base.rgb;
   }
+  vec3 emissive = u_emissive;
+  if (u_has_emissive_map != 0) emissive *= texture(u_emissive_texture, v_uv).rgb;
+  color += emissive;
   // Gentle tone mapping keeps bright colours from clipping to flat white.
   color = color / (1.0 + 0.15 * color);
   o_color = vec4(color, 1.0);

@@ -3,6 +3,9 @@
 // palettes of all meshes share one storage buffer per kind and each draw names where its mesh's
 // palette starts. The same shader feeds the transform-feedback capture that the tests compare
 // with the CPU skinning jobs.
+// Instancing (a crowd in one draw call per mesh): instance i's palette starts
+// i x u_palette_stride entries further on (stride 0: every instance shares one pose), and its
+// root transform u_instances[i] is applied after skinning.
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
@@ -34,6 +37,7 @@ struct MorphDelta {
 layout(std430, binding = 2) readonly buffer MorphOffsets { uint u_morph_offsets[]; };
 layout(std430, binding = 3) readonly buffer MorphDeltas { MorphDelta u_morph_deltas[]; };
 layout(std430, binding = 4) readonly buffer MorphWeights { float u_morph_weights[]; };
+layout(std430, binding = 5) readonly buffer Instances { mat4 u_instances[]; };
 
 uniform mat4 u_view_projection;
 uniform int u_morph_offset;   // -1: no morphing on the GPU
@@ -41,6 +45,8 @@ uniform int u_weight_offset;
 uniform int u_palette_offset;
 uniform int u_joint_count;  // 0: not skinned, vertices are in model space
 uniform int u_skinning;     // 0 linear blend, 1 dual quaternion
+uniform int u_palette_stride;  // palette entries per instance; 0: all instances share one pose
+uniform int u_instanced;       // 0: one instance at the identity (skips the transform)
 
 out vec3 v_position;
 out vec3 v_normal;
@@ -49,7 +55,9 @@ out vec2 v_uv;
 out vec4 v_wrinkle_mask;
 out vec4 v_color;
 
-int joint_index(uint j) { return u_palette_offset + int(min(j, uint(u_joint_count - 1))); }
+int joint_index(uint j) {
+  return gl_InstanceID * u_palette_stride + u_palette_offset + int(min(j, uint(u_joint_count - 1)));
+}
 
 mat4 joint_matrix(uint j) { return u_palette[joint_index(j)]; }
 
@@ -133,6 +141,16 @@ void main() {
       normal = rotate(r, mat3(cross(s[1], s[2]), cross(s[2], s[0]), cross(s[0], s[1])) * base_normal);
       tangent = rotate(r, s * base_tangent);
     }
+  }
+  if (u_instanced != 0) {
+    // Normals through the cofactor as in skinning: under a mirror it also reverses the normal,
+    // which keeps cross(n, t) x w equal to the transformed bitangent and agrees with the
+    // fragment shader's two-sided flip (the winding reverses too).
+    mat4 inst = u_instances[gl_InstanceID];
+    mat3 m = mat3(inst);
+    position = (inst * vec4(position, 1.0)).xyz;
+    normal = mat3(cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])) * normal;
+    tangent = m * tangent;
   }
   v_position = position;
   v_normal = normal;

@@ -6,11 +6,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <limits>
 #include <numbers>
 
 #include "anima/clip/clip.h"
 #include "anima/core/test_support.h"
 #include "anima/io/io.h"
+#include "anima/io/png.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
 #include "test_context.h"
@@ -301,6 +304,233 @@ TEST(SpecularMaps, BlinnPhongHighlightScalesWithTheSpecularMap) {
 }
 
 // GPU tangents (LBS, DQS, through GPU morph tangent deltas) against the CPU skinning jobs.
+// ----- occlusion and emissive maps -----
+
+// An sRGB byte back to the shader's colour before tone mapping (mesh.frag: c / (1 + 0.15 c)).
+double untoned(std::uint8_t byte) {
+  const double v = byte / 255.0;
+  const double t = v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+  return t / (1.0 - 0.15 * t);
+}
+// Mean of untoned(b) - untoned(a) over a box, channel c.
+double mean_added(const Image& a, const Image& b, int c, int x0, int x1, int y0, int y1) {
+  double sum = 0.0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const std::size_t i = (static_cast<std::size_t>(y) * a.width + x) * 4 + static_cast<std::size_t>(c);
+      sum += untoned(b.rgba8[i]) - untoned(a.rgba8[i]);
+    }
+  return sum / ((x1 - x0) * (y1 - y0));
+}
+
+// The quad asset in one of the three shading modes: images 0 (specular, white) and 1
+// (metal-rough: roughness 0.8 x G = 1, metallic 0 x B) are there for the mode's maps.
+Asset shaded_quad(Shading mode) {
+  Asset a = quad_asset(false);
+  a.images.push_back(solid({255, 255, 255, 255}));
+  a.images.push_back(solid({0, 255, 255, 255}));
+  if (mode == Shading::kBlinnPhong) a.materials[0].specular_image = 0;
+  if (mode == Shading::kPbr) a.materials[0].metallic_roughness_image = 1;
+  EXPECT_EQ(shading_of(a.materials[0]), mode);
+  return a;
+}
+
+TEST(OcclusionMaps, DarkenOnlyTheAmbientLightByStrength) {
+  REQUIRE_EGL();
+  const Camera cam = front_camera(2.0f);
+  // mesh.frag's hemispheric ambient for n = +z: mix(ground, sky, 0.5).
+  const vec3 ambient = 0.5f * (vec3(0.20f, 0.17f, 0.14f) + vec3(0.42f, 0.48f, 0.58f));
+  for (Shading mode : {Shading::kDefault, Shading::kBlinnPhong, Shading::kPbr}) {
+    SCOPED_TRACE(to_string(mode));
+    Asset plain = shaded_quad(mode);
+    Asset occluded = plain;
+    occluded.images.push_back(halves(64, 64, {0, 0, 0, 255}, {255, 255, 255, 255}));  // R = 0 left, 1 right
+    occluded.materials[0].occlusion_image = 2;
+    Image p, full, half;
+    {
+      auto r = SceneRenderer::create(*ctx, plain, options());
+      ASSERT_TRUE(r) << r.error().message();
+      ASSERT_TRUE((*r)->render(cam, p).has_value());
+    }
+    for (float strength : {1.0f, 0.5f}) {
+      occluded.materials[0].occlusion_strength = strength;
+      auto r = SceneRenderer::create(*ctx, occluded, options());
+      ASSERT_TRUE(r) << r.error().message();
+      ASSERT_TRUE((*r)->render(cam, strength == 1.0f ? full : half).has_value());
+    }
+    // R = 1: exactly the picture without the map.
+    EXPECT_EQ(max_diff(p, full, kRight0, kRight1, kTop, kBottom), 0);
+    EXPECT_EQ(max_diff(p, half, kRight0, kRight1, kTop, kBottom), 0);
+    for (int c = 0; c < 3; ++c) {
+      const double lost = -mean_added(p, full, c, kLeft0, kLeft1, kTop, kBottom);
+      const double lost_half = -mean_added(p, half, c, kLeft0, kLeft1, kTop, kBottom);
+      const double total = mean_added(Image{.width = kW, .height = kH, .rgba8 = std::vector<std::uint8_t>(kW * kH * 4, 0)}, p, c,
+                                      kLeft0, kLeft1, kTop, kBottom);
+      std::printf("[ maps     ] %s occlusion channel %d: plain %.4f, lost %.4f (strength 1), %.4f (0.5)\n",
+                  to_string(mode), c, total, lost, lost_half);
+      // Something is lost, half of it at half strength, and the direct light stays.
+      EXPECT_GT(lost, 0.04);
+      EXPECT_NEAR(lost_half, 0.5 * lost, 0.06 * lost);
+      EXPECT_LT(lost, 0.4 * total);
+      // Lambert modes: what is lost is the ambient term base x ambient (base 0.3).
+      if (mode != Shading::kPbr) EXPECT_NEAR(lost, 0.3 * ambient[c], 0.08 * 0.3 * ambient[c]);
+    }
+  }
+}
+
+TEST(EmissiveMaps, AddFactorTimesStrengthTimesTexture) {
+  REQUIRE_EGL();
+  const Camera cam = front_camera(2.0f);
+  const vec3 factor(0.2f, 0.1f, 0.05f);
+  const float strength = 2.0f;  // KHR_materials_emissive_strength
+  for (Shading mode : {Shading::kDefault, Shading::kBlinnPhong, Shading::kPbr}) {
+    SCOPED_TRACE(to_string(mode));
+    Asset plain = shaded_quad(mode);
+    Asset glowing = plain;
+    glowing.images.push_back(halves(64, 64, {255, 255, 255, 255}, {0, 0, 0, 255}));  // white left, black right
+    glowing.materials[0].emissive_image = 2;
+    glowing.materials[0].emissive = factor;
+    glowing.materials[0].emissive_strength = strength;
+    Asset factor_only = glowing;
+    factor_only.materials[0].emissive_image = -1;
+    Image p, g, f;
+    for (auto [asset, out] : {std::pair{&plain, &p}, std::pair{&glowing, &g}, std::pair{&factor_only, &f}}) {
+      auto r = SceneRenderer::create(*ctx, *asset, options());
+      ASSERT_TRUE(r) << r.error().message();
+      ASSERT_TRUE((*r)->render(cam, *out).has_value());
+    }
+    EXPECT_EQ(max_diff(p, g, kRight0, kRight1, kTop, kBottom), 0);  // black texels emit nothing
+    for (int c = 0; c < 3; ++c) {
+      const double expected = factor[c] * strength;
+      const double added = mean_added(p, g, c, kLeft0, kLeft1, kTop, kBottom);
+      std::printf("[ maps     ] %s emissive channel %d: added %.4f, expected %.4f\n", to_string(mode), c, added, expected);
+      EXPECT_NEAR(added, expected, 0.015);
+      // Without a texture the factor lights both halves.
+      EXPECT_NEAR(mean_added(p, f, c, kLeft0, kLeft1, kTop, kBottom), expected, 0.015);
+      EXPECT_NEAR(mean_added(p, f, c, kRight0, kRight1, kTop, kBottom), expected, 0.015);
+    }
+  }
+}
+
+TEST(EmissiveMaps, GlowsInTheDarkAndBadFactorsAreErrors) {
+  REQUIRE_EGL();
+  // A black quad shows its emission: the default mode's only other term on it is a 4% highlight
+  // (about 0.02 here), so the picture is nearly the emissive colour itself.
+  Asset a = quad_asset(false);
+  a.materials[0].base_color = vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  a.materials[0].roughness = 1.0f;
+  a.materials[0].emissive = vec3(0.0f, 0.5f, 0.0f);
+  auto r = SceneRenderer::create(*ctx, a, options());
+  ASSERT_TRUE(r) << r.error().message();
+  Image im;
+  ASSERT_TRUE((*r)->render(front_camera(2.0f), im).has_value());
+  const std::uint8_t* centre = &im.rgba8[(static_cast<std::size_t>(kH / 2) * kW + kW / 2) * 4];
+  // 0.5 + 0.02 tone-mapped to 0.482, sRGB-encoded: 185 (0.5 alone would be 181); red is the
+  // highlight only (about 40).
+  EXPECT_NEAR(centre[1], 185, 3);
+  EXPECT_LT(centre[0], 50);
+  for (auto bad : {std::pair{vec3(-0.1f, 0.0f, 0.0f), 1.0f}, std::pair{vec3(1.0f), -1.0f},
+                   std::pair{vec3(std::numeric_limits<float>::infinity()), 1.0f}}) {
+    a.materials[0].emissive = bad.first;
+    a.materials[0].emissive_strength = bad.second;
+    auto e = SceneRenderer::create(*ctx, a, options());
+    ASSERT_FALSE(e);
+    EXPECT_NE(e.error().message().find("emissive"), std::string::npos) << e.error().message();
+  }
+  a.materials[0].emissive = vec3(0.0f);
+  a.materials[0].emissive_strength = 1.0f;
+  a.materials[0].occlusion_strength = 2.0f;
+  auto e = SceneRenderer::create(*ctx, a, options());
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().message().find("occlusion_strength"), std::string::npos) << e.error().message();
+  a.materials[0].occlusion_strength = 1.0f;
+  a.materials[0].emissive_image = 5;
+  e = SceneRenderer::create(*ctx, a, options());
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().message().find("emissive_image 5"), std::string::npos) << e.error().message();
+}
+
+std::string base64(std::span<const std::uint8_t> d) {
+  static const char* const kDigits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < d.size(); i += 3) {
+    const std::uint32_t n = (std::uint32_t{d[i]} << 16) | (i + 1 < d.size() ? std::uint32_t{d[i + 1]} << 8 : 0u) |
+                            (i + 2 < d.size() ? std::uint32_t{d[i + 2]} : 0u);
+    out += kDigits[(n >> 18) & 63];
+    out += kDigits[(n >> 12) & 63];
+    out += i + 1 < d.size() ? kDigits[(n >> 6) & 63] : '=';
+    out += i + 2 < d.size() ? kDigits[n & 63] : '=';
+  }
+  return out;
+}
+
+// A one-triangle glTF with materials given as JSON text (two PNG images, two textures).
+Result<Asset> gltf_with_materials(const std::string& materials, const std::string& extensions_used = "") {
+  const float positions[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  std::vector<std::uint8_t> bin(sizeof positions);
+  std::memcpy(bin.data(), positions, sizeof positions);
+  std::string images;
+  for (auto colour : {std::array<std::uint8_t, 4>{64, 0, 0, 255}, std::array<std::uint8_t, 4>{255, 128, 0, 255}}) {
+    auto png = io::encode_png(solid(colour));
+    if (!png) return png.error();
+    images += std::string(images.empty() ? "" : ",") + R"({"uri":"data:image/png;base64,)" + base64(*png) + R"("})";
+  }
+  const std::string json = R"({"asset":{"version":"2.0"},)" + extensions_used +
+                           R"("scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],)"
+                           R"("meshes":[{"primitives":[{"attributes":{"POSITION":0},"material":0}]}],)"
+                           R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[0,0,0],"max":[1,1,0]}],)"
+                           R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
+                           R"("buffers":[{"byteLength":36,"uri":"data:application/octet-stream;base64,)" +
+                           base64(bin) + R"("}],"images":[)" + images +
+                           R"(],"textures":[{"source":0},{"source":1}],"materials":[)" + materials + "]}";
+  return io::parse_gltf(std::span(reinterpret_cast<const std::uint8_t*>(json.data()), json.size()), "maps.gltf");
+}
+
+TEST(OcclusionEmissiveImport, GltfFillsTheMaterialAndTheAnimaFileKeepsIt) {
+  auto a = gltf_with_materials(
+      R"({"name":"lit","occlusionTexture":{"index":0,"strength":0.25},"emissiveTexture":{"index":1},)"
+      R"("emissiveFactor":[1.0,0.5,0.25],"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":4.0}}},)"
+      R"({"name":"plain"})",
+      R"("extensionsUsed":["KHR_materials_emissive_strength"],)");
+  ASSERT_TRUE(a) << a.error().message();
+  ASSERT_EQ(a->materials.size(), 2u);
+  const Material& m = a->materials[0];
+  ASSERT_GE(m.occlusion_image, 0);
+  ASSERT_GE(m.emissive_image, 0);
+  EXPECT_NE(m.occlusion_image, m.emissive_image);
+  EXPECT_EQ(m.occlusion_strength, 0.25f);
+  EXPECT_EQ(m.emissive, vec3(1.0f, 0.5f, 0.25f));
+  EXPECT_EQ(m.emissive_strength, 4.0f);
+  // The images arrive as decoded: R of the occlusion map is 64.
+  EXPECT_EQ(a->images[static_cast<std::size_t>(m.occlusion_image)].rgba8[0], 64);
+  EXPECT_EQ(a->images[static_cast<std::size_t>(m.emissive_image)].rgba8[1], 128);
+  const Material& plain = a->materials[1];
+  EXPECT_EQ(plain.occlusion_image, -1);
+  EXPECT_EQ(plain.emissive_image, -1);
+  EXPECT_EQ(plain.occlusion_strength, 1.0f);
+  EXPECT_EQ(plain.emissive, vec3(0.0f));
+  EXPECT_EQ(plain.emissive_strength, 1.0f);
+  // Through an .anima file and back: the same fields.
+  auto b = io::parse_anima(io::serialize_anima(*a), "maps.anima");
+  ASSERT_TRUE(b) << b.error().message();
+  EXPECT_EQ(b->materials[0].occlusion_image, m.occlusion_image);
+  EXPECT_EQ(b->materials[0].occlusion_strength, 0.25f);
+  EXPECT_EQ(b->materials[0].emissive_image, m.emissive_image);
+  EXPECT_EQ(b->materials[0].emissive, m.emissive);
+  EXPECT_EQ(b->materials[0].emissive_strength, 4.0f);
+  EXPECT_EQ(b->materials[1].emissive_strength, 1.0f);
+  // Out-of-range values are refused with the JSON path.
+  auto bad = gltf_with_materials(R"({"occlusionTexture":{"index":0,"strength":1.5}})");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("occlusionTexture.strength"), std::string::npos) << bad.error().message();
+  bad = gltf_with_materials(R"({"emissiveFactor":[1.0,-0.5,0.0]})");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("emissiveFactor"), std::string::npos) << bad.error().message();
+  bad = gltf_with_materials(R"({"extensions":{"KHR_materials_emissive_strength":{"emissiveStrength":-2}}})");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message().find("emissiveStrength"), std::string::npos) << bad.error().message();
+}
+
 TEST(GpuTangents, MatchTheCpuSkinningJobs) {
   REQUIRE_EGL();
   ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");

@@ -3,6 +3,8 @@
 // overlay. Tests need an EGL display and skip with a message when there is none.
 #include <gtest/gtest.h>
 
+#include <epoxy/gl.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -166,6 +168,85 @@ TEST(Render, SkeletonOverlayDrawsOnTopOfTheMesh) {
   EXPECT_GT(orange, static_cast<std::size_t>(kW * kH / 500));
   // Bones run inside the body: nearly all of them inside the silhouette's box.
   EXPECT_GT(static_cast<double>(orange_inside), 0.9 * orange);
+}
+
+TEST(Render, OverlayDrawsIntoTheSceneWithItsDepth) {
+  REQUIRE_EGL();
+  const Asset asset = test::make_test_figure();
+  auto created = SceneRenderer::create(*ctx, asset, test_options());
+  ASSERT_TRUE(created) << created.error().message();
+  SceneRenderer& r = **created;
+  EXPECT_GT(r.scene_size(), 1.0f);  // the figure is about 1.8 m tall
+  EXPECT_LT(r.scene_size(), 2.5f);
+  ASSERT_EQ(r.pose().size(), asset.skeleton.joint_count());
+  const auto rest = rest_model_transforms(asset.skeleton);
+  EXPECT_EQ(r.pose()[0], rest[0]);
+  const Camera camera = rest_camera(asset);
+  Image plain, overlaid;
+  ASSERT_TRUE(r.render(camera, plain));
+  // The overlay clears a scissor box to red with depth testing: a full-screen quad at the far
+  // plane would be hidden by the mesh, so instead draw with a scissored clear (colour only) and
+  // query the depth buffer: the mesh's depth must be in it (less than the cleared 1.0).
+  int calls = 0;
+  float centre_depth = 1.0f;
+  const vec2 centre = project(camera, vec3(0.0f, 0.95f, 0.0f));
+  const int cx = static_cast<int>(centre.x), cy = kH - 1 - static_cast<int>(centre.y);
+  mat4 seen_vp(0.0f);
+  r.set_overlay([&](const Camera& c, const mat4& vp) {
+    ++calls;
+    seen_vp = vp;
+    EXPECT_EQ(c.eye, camera.eye);
+    GLint viewport[4] = {};
+    glGetIntegerv(GL_VIEWPORT, viewport);
+    EXPECT_EQ(viewport[2], kW);
+    EXPECT_EQ(viewport[3], kH);
+    EXPECT_TRUE(glIsEnabled(GL_DEPTH_TEST));
+    // Blit the scene's depth at the centre into a single-sample target to read it.
+    GLint fbo = 0;
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
+    EXPECT_NE(fbo, 0);
+    GLuint rb = 0, tmp = 0;
+    glCreateRenderbuffers(1, &rb);
+    glNamedRenderbufferStorage(rb, GL_DEPTH_COMPONENT24, kW, kH);
+    glCreateFramebuffers(1, &tmp);
+    glNamedFramebufferRenderbuffer(tmp, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, rb);
+    glBlitNamedFramebuffer(static_cast<GLuint>(fbo), tmp, 0, 0, kW, kH, 0, 0, kW, kH, GL_DEPTH_BUFFER_BIT, GL_NEAREST);
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, tmp);
+    glReadPixels(cx, cy, 1, 1, GL_DEPTH_COMPONENT, GL_FLOAT, &centre_depth);
+    glDeleteFramebuffers(1, &tmp);
+    glDeleteRenderbuffers(1, &rb);
+    // Leave hostile state behind: the renderer must undo it.
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, 0, 16, 16);
+    glClearColor(1.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);  // a red 16x16 box in the bottom-left corner
+    glDisable(GL_DEPTH_TEST);
+    glEnable(GL_BLEND);
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  });
+  ASSERT_TRUE(r.render(camera, overlaid));
+  EXPECT_EQ(calls, 1);
+  EXPECT_EQ(seen_vp, camera.view_projection(static_cast<float>(kW) / kH));
+  EXPECT_GT(centre_depth, 0.0f);
+  EXPECT_LT(centre_depth, 0.999f);  // the mesh is in the depth buffer the overlay sees
+  // The red box is in the picture (bottom-left: the last rows of a top-first image).
+  const std::uint8_t* corner = &overlaid.rgba8[(static_cast<std::size_t>(kH - 4) * kW + 4) * 4];
+  EXPECT_GT(corner[0], 250);
+  EXPECT_LT(corner[1], 5);
+  // Outside the box the overlay changed nothing, and the scissor did not clip the resolve.
+  std::size_t differing = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      if (x < 16 && y >= kH - 16) continue;
+      const std::size_t i = (static_cast<std::size_t>(y) * kW + x) * 4;
+      if (plain.rgba8[i] != overlaid.rgba8[i] || plain.rgba8[i + 1] != overlaid.rgba8[i + 1]) ++differing;
+    }
+  EXPECT_EQ(differing, 0u);
+  // The hook removed, the next frame is the plain one again (the state was restored).
+  r.set_overlay({});
+  Image again;
+  ASSERT_TRUE(r.render(camera, again));
+  EXPECT_EQ(again.rgba8, plain.rgba8);
 }
 
 TEST(Render, BaseColourTextureIsSampled) {

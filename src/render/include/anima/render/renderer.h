@@ -14,6 +14,7 @@
 // be used on the thread of its HeadlessContext and destroyed before that context.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 
@@ -64,8 +65,24 @@ class SceneRenderer {
   SceneRenderer& operator=(const SceneRenderer&) = delete;
 
   // Joint model transforms (skeleton.joint_count() of them): rebuilds every mesh's palette and
-  // the skeleton overlay. Before the first call the rest pose is used.
+  // the skeleton overlay. Before the first call the rest pose is used. This is the pose every
+  // instance shares: it ends per-instance poses set by set_instances.
   Status set_pose(std::span<const mat4> model);
+
+  // Instancing (a crowd): draw() renders the asset once per transform, one draw call per
+  // submesh, each instance placed by its root transform (applied after skinning: the instance's
+  // joint model transforms are in its own model space). `poses` is either empty (every instance
+  // has set_pose's pose) or instances x joint_count joint model transforms, instance-major, each
+  // instance with its own palette (GPU skinning reads it at gl_InstanceID x palette size).
+  // Per-instance poses need a GPU skinning mode: with CPU skinning set_instances (and a draw
+  // after switching to CPU) returns an Error; CPU modes skin once with the shared pose and
+  // instance only the transforms. Empty transforms: back to one instance at the identity.
+  // Call it every frame for an animated crowd: it allocates only when the instance count grows
+  // past the largest so far. The grid, the blob shadow and the skeleton overlay stay those of
+  // set_pose's pose (without instance transforms); capture_vertices gives instance 0.
+  Status set_instances(std::span<const mat4> transforms, std::span<const mat4> poses = {});
+  std::size_t instance_count() const;                 // 1 without set_instances
+  std::span<const mat4> instance_transforms() const;  // identity for the default instance
 
   // Morph weights of mesh `mesh` (one per morph target; non-finite weights count as 0).
   Status set_morph_weights(std::size_t mesh, std::span<const float> weights);
@@ -87,6 +104,21 @@ class SceneRenderer {
   Status set_wrinkle_masks(std::size_t mesh, std::span<const vec4> masks);  // vertex_count of them
   const RenderOptions& options() const { return options_; }
 
+  // Overlay hook (debug drawing): called by every draw()/render() after the meshes and the grid
+  // and before the skeleton overlay (which clears depth, so bones stay on top of the overlay),
+  // with the offscreen (multisampled) framebuffer bound and the scene's depth buffer intact:
+  // viewport (0, 0, width, height), depth test on (GL_LESS, writes on), blending off, face
+  // culling off, polygon mode fill, GL_FRAMEBUFFER_SRGB on (write linear colours). The callback
+  // may change any state: afterwards the renderer rebinds its framebuffer and resets the state it
+  // relies on (program, VAO, depth, blend, cull, scissor, stencil, colour mask, polygon mode).
+  // An empty function removes the hook. It must not call back into this renderer's draw().
+  using Overlay = std::function<void(const Camera& camera, const mat4& view_projection)>;
+  void set_overlay(Overlay overlay) { overlay_ = std::move(overlay); }
+  // Largest extent of the rest pose's bounds (the scale of the grid, the shadow and the bones).
+  float scene_size() const;
+  // The current joint model transforms (set_pose's, or the rest pose); valid until the next set_pose.
+  std::span<const mat4> pose() const;
+
   // Renders and reads back: out becomes width x height RGBA8, top row first (no allocation when
   // it already has that size).
   Status render(const Camera& camera, Image& out);
@@ -97,10 +129,13 @@ class SceneRenderer {
   Status present(unsigned target_fbo, int x = 0, int y = 0);
   // New offscreen size (recreates the framebuffers; allocates).
   Status resize(int width, int height);
+  // Waits until the GL has executed everything issued so far (glFinish): for timing frames.
+  void finish() const;
 
   // The model-space vertices the mesh shader produces for mesh `mesh` with the current pose,
   // morph weights and skinning (captured by transform feedback; normals unit length). For tests
-  // and tools: allocates a capture buffer. Spans have the mesh's vertex count.
+  // and tools: allocates a capture buffer. Spans have the mesh's vertex count. With instances:
+  // instance 0's vertices (its pose and its root transform).
   Status capture_vertices(std::size_t mesh, std::span<vec3> positions, std::span<vec3> normals);
   // The same with the tangents (xyz unit length, w the handedness): the mesh's own or the
   // generated ones; all zero for a mesh that has none and needs none. tangents may be empty.
@@ -114,10 +149,13 @@ class SceneRenderer {
   SceneRenderer(const Asset& asset, const RenderOptions& options);
   Status prepare_vertices();
   Status update_dual_quats();
+  void write_palette(std::size_t block, std::span<const mat4> model);
+  Status reserve_instances(std::size_t instances, std::size_t blocks);
   void morph_on_cpu(std::size_t mesh);
   void bind_storage();
   const Asset& asset_;
   RenderOptions options_;
+  Overlay overlay_;
   std::unique_ptr<Gpu> gpu_;
 };
 

@@ -32,6 +32,15 @@ struct Material {
   int metallic_roughness_image = -1;
   int specular_image = -1;
   int wrinkle_image = -1;  // a second tangent-space normal map, blended in by region (renderer)
+  // Ambient occlusion (glTF occlusionTexture, the R channel, linear): the renderer scales the
+  // ambient light only, by 1 + occlusion_strength x (R - 1).
+  int occlusion_image = -1;
+  float occlusion_strength = 1.0f;
+  // Emitted light, linear RGB: emissive x emissive_strength (KHR_materials_emissive_strength)
+  // x the emissive texture (sRGB; white without one), added after lighting.
+  int emissive_image = -1;
+  vec3 emissive{0.0f};
+  float emissive_strength = 1.0f;
 };
 
 struct MorphTarget {
