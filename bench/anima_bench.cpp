@@ -282,7 +282,8 @@ void set_skinning_counters(benchmark::State& state, const SkinnedMesh& m, const 
 }
 
 // Skinning one mesh (positions + normals): 0 reference skin::LinearSkinningJob, 1 runtime best
-// path (AVX2 + FMA where the CPU has it), 2 best + TBB, 3 runtime SSE2.
+// path (AVX-512 or AVX2 + FMA where the CPU has them), 2 best + TBB, 3 runtime SSE2, 4 runtime
+// AVX2 (explicitly, to compare with AVX-512 on CPUs that have both).
 void BM_skinning(benchmark::State& state) {
   const auto in = skinning_input(state.range(0));
   if (!in) return state.SkipWithError("asset unavailable");
@@ -293,6 +294,7 @@ void BM_skinning(benchmark::State& state) {
   runtime::SkinningOptions opt;
   opt.parallel = mode == 2;
   if (mode == 3) opt.path = runtime::SimdPath::kSse2;
+  if (mode == 4) opt.path = runtime::SimdPath::kAvx2;
   for (auto _ : state) {
     if (mode == 0) benchmark::DoNotOptimize(job.run());
     else benchmark::DoNotOptimize(runtime::skin_linear(job, opt));
@@ -303,7 +305,7 @@ void BM_skinning(benchmark::State& state) {
 }
 
 // Dual-quaternion skinning of the same meshes (positions + normals): 0 reference
-// skin::DualQuatSkinningJob, 1 runtime best path, 2 best + TBB. Compare with BM_skinning's LBS
+// skin::DualQuatSkinningJob, 1 runtime best path, 2 best + TBB, 4 runtime AVX2. Compare with BM_skinning's LBS
 // in the same run (issue 4: DQS at most 1.3x the cost of LBS).
 void BM_skinning_dq(benchmark::State& state) {
   const auto in = skinning_input(state.range(0));
@@ -316,6 +318,7 @@ void BM_skinning_dq(benchmark::State& state) {
   const int mode = static_cast<int>(state.range(1));
   runtime::SkinningOptions opt;
   opt.parallel = mode == 2;
+  if (mode == 4) opt.path = runtime::SimdPath::kAvx2;
   for (auto _ : state) {
     if (mode == 0) benchmark::DoNotOptimize(job.run());
     else benchmark::DoNotOptimize(runtime::skin_dual_quat(job, opt));
@@ -331,8 +334,8 @@ BENCHMARK(BM_pipeline_forward)->ArgNames({"rig", "n", "path", "raw"})->ArgsProdu
 BENCHMARK(BM_pipeline_random)->ArgNames({"rig", "n", "path", "raw"})->ArgsProduct({{0, 1}, {1, 100}, {0, 1, 2}, {0, 1}});
 BENCHMARK(BM_pipeline_stage)->ArgNames({"rig", "stage"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}});
 BENCHMARK(BM_pipeline_batch)->ArgNames({"rig", "threads"})->Args({0, 1})->Args({0, 0})->Args({1, 1})->Args({1, 0})->UseRealTime();
-BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2, 3}})->UseRealTime();
-BENCHMARK(BM_skinning_dq)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2}})->UseRealTime();
+BENCHMARK(BM_skinning)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2, 3, 4}})->UseRealTime();
+BENCHMARK(BM_skinning_dq)->ArgNames({"mesh", "mode"})->ArgsProduct({{0, 1}, {0, 1, 2, 4}})->UseRealTime();
 
 }  // namespace
 

@@ -1650,7 +1650,7 @@ Status sample_soa_impl(const CompressedClip& clip, std::span<const SoaTransform>
   // vector pass over the output; the animated lanes are stored over them batch by batch.
   float* of = &out[0].tx[0];
 #if ANIMA_COMPRESS_AVX2
-  if (path == SimdPath::kAvx2) merge_constants_avx(of, &rest[0].tx[0], plan, out.size() * 40);
+  if (runtime::has_avx2(path)) merge_constants_avx(of, &rest[0].tx[0], plan, out.size() * 40);
   else
 #endif
     merge_constants(of, &rest[0].tx[0], plan, out.size() * 40);

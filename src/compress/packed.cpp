@@ -529,10 +529,10 @@ Status sample_packed(const PackedClip& clip, float time_s, std::span<SoaTransfor
   copy_constants(d, out);
   path = runtime::resolve(path);
 #if ANIMA_PACKED_AVX2
-  if (path == SimdPath::kAvx2) return sample_avx2(d, fp, out), ok();
+  if (runtime::has_avx2(path)) return sample_avx2(d, fp, out), ok();
 #endif
 #if ANIMA_PACKED_SSE2
-  if (path == SimdPath::kSse2 || path == SimdPath::kAvx2) return sample_sse2(d, fp, out), ok();
+  if (path == SimdPath::kSse2 || runtime::has_avx2(path)) return sample_sse2(d, fp, out), ok();
 #endif
   sample_scalar(d, fp, out);
   return ok();

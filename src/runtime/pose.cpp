@@ -201,7 +201,7 @@ Status blend_soa(std::span<const BlendInput> inputs, std::span<const SoaTransfor
   const float inv_total = 1.0f / total;
   path = resolve(path);
 #if ANIMA_RUNTIME_HAS_AVX2
-  if (path == SimdPath::kAvx2) {
+  if (has_avx2(path)) {
     blend_avx2(inputs, static_cast<std::size_t>(first), inv_total, out);
     return ok();
   }
@@ -266,7 +266,7 @@ Status local_to_model_soa(const Skeleton& skeleton, std::span<const SoaTransform
   const auto parents = skeleton.parents();
   path = resolve(path);
 #if ANIMA_RUNTIME_HAS_AVX2
-  if (path == SimdPath::kAvx2) {
+  if (has_avx2(path)) {
     local_to_model_avx2(parents, local, model, root);
     return ok();
   }

@@ -14,6 +14,7 @@ const char* to_string(SimdPath p) {
     case SimdPath::kScalar: return "scalar";
     case SimdPath::kSse2: return "sse2";
     case SimdPath::kAvx2: return "avx2";
+    case SimdPath::kAvx512: return "avx512";
   }
   return "?";
 }
@@ -21,6 +22,9 @@ const char* to_string(SimdPath p) {
 SimdPath best_path() {
 #if ANIMA_RUNTIME_HAS_AVX2
   static const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+  static const bool avx512 = avx2 && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+                             __builtin_cpu_supports("avx512vl");
+  if (avx512) return SimdPath::kAvx512;
   if (avx2) return SimdPath::kAvx2;
 #endif
 #if ANIMA_RUNTIME_HAS_SSE2

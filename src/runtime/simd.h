@@ -12,10 +12,12 @@
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define ANIMA_RUNTIME_HAS_AVX2 1
 #define ANIMA_TARGET_AVX2 __attribute__((target("avx2,fma")))
+#define ANIMA_TARGET_AVX512 __attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma")))
 #include <immintrin.h>
 #else
 #define ANIMA_RUNTIME_HAS_AVX2 0
 #define ANIMA_TARGET_AVX2
+#define ANIMA_TARGET_AVX512
 #endif
 
 #include "anima/runtime/runtime.h"
@@ -23,8 +25,8 @@
 #if ANIMA_RUNTIME_HAS_SSE2
 namespace anima::runtime::simd {
 
-// The SSE2 code serves kSse2 and, where a job has no AVX2 version, kAvx2.
-inline bool is_sse2(SimdPath p) { return p == SimdPath::kSse2 || p == SimdPath::kAvx2; }
+// The SSE2 code serves kSse2 and, where a job has no AVX2 version, kAvx2 and kAvx512.
+inline bool is_sse2(SimdPath p) { return p == SimdPath::kSse2 || has_avx2(p); }
 
 struct Quat4 {
   __m128 x, y, z, w;

@@ -85,7 +85,7 @@ void skin_range_sse2(const skin::LinearSkinningJob& job, std::size_t begin, std:
                                                _mm_mul_ps(cross3(c2, c0), _mm_set1_ps(nin.y))),
                                     _mm_mul_ps(cross3(c0, c1), _mm_set1_ps(nin.z)));
       const float len2 = dot3(nrm);
-      if (len2 > 0.0f) store3(job.out_normals[v], _mm_div_ps(nrm, _mm_set1_ps(std::sqrt(len2))));
+      if (len2 >= skin::kMinSkinnedLength2) store3(job.out_normals[v], _mm_div_ps(nrm, _mm_set1_ps(std::sqrt(len2))));
       else job.out_normals[v] = nin;
     }
     if (do_tangents) {
@@ -94,7 +94,7 @@ void skin_range_sse2(const skin::LinearSkinningJob& job, std::size_t begin, std:
                                   _mm_mul_ps(c2, _mm_set1_ps(tin.z)));
       const float len2 = dot3(t);
       vec3 out(tin);
-      if (len2 > 0.0f) store3(out, _mm_div_ps(t, _mm_set1_ps(std::sqrt(len2))));
+      if (len2 >= skin::kMinSkinnedLength2) store3(out, _mm_div_ps(t, _mm_set1_ps(std::sqrt(len2))));
       job.out_tangents[v] = vec4(out, tin.w);
     }
   }
@@ -120,7 +120,7 @@ ANIMA_TARGET_AVX2 inline __m128 normalize3(__m128 v, __m128 fallback) {
   const __m128 len2 = _mm_dp_ps(v, v, 0x7F);
   const __m128 e = _mm_rsqrt_ps(len2);
   const __m128 inv = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), e), _mm_fnmadd_ps(_mm_mul_ps(len2, e), e, _mm_set1_ps(3.0f)));
-  return _mm_blendv_ps(fallback, _mm_mul_ps(v, inv), _mm_cmpgt_ps(len2, _mm_set1_ps(1e-30f)));
+  return _mm_blendv_ps(fallback, _mm_mul_ps(v, inv), _mm_cmpge_ps(len2, _mm_set1_ps(skin::kMinSkinnedLength2)));
 }
 // xyz of v into out; lane 3 is written too when `spare`: the next vec3 of the same range follows
 // and will be written later (only when outputs do not overlap inputs: see wide_stores).
@@ -180,6 +180,228 @@ ANIMA_TARGET_AVX2 void skin_range_avx2(const skin::LinearSkinningJob& job, std::
       job.out_tangents[v] = vec4(f[0], f[1], f[2], tin.w);
     }
   }
+}
+#endif
+
+#if ANIMA_RUNTIME_HAS_AVX2
+// --- 8 vertices at a time (AVX2 + FMA) ---------------------------------------------------------
+// The blended matrix of each vertex is built as in skin_range_avx2 (two 256-bit FMAs per
+// influence), then the eight matrices are transposed so that everything after the blend --
+// transforming positions, the normals' cofactor, normalization, tangents -- runs on 8 vertices
+// per instruction (structure of arrays) instead of one, with AoS <-> SoA conversions of the
+// vertex streams done by shuffles (24 floats = 8 vec3 in three 256-bit loads / stores).
+
+// 8 vec3 at p (24 floats) -> x, y, z of the 8 vertices.
+ANIMA_TARGET_AVX2 inline void load3x8(const float* p, __m256& x, __m256& y, __m256& z) {
+  const __m256 l0 = _mm256_loadu_ps(p), l1 = _mm256_loadu_ps(p + 8), l2 = _mm256_loadu_ps(p + 16);
+  const __m256 m03 = _mm256_permute2f128_ps(l0, l1, 0x30);  // x0 y0 z0 x1 | x4 y4 z4 x5
+  const __m256 m14 = _mm256_permute2f128_ps(l0, l2, 0x21);  // y1 z1 x2 y2 | y5 z5 x6 y6
+  const __m256 m25 = _mm256_permute2f128_ps(l1, l2, 0x30);  // z2 x3 y3 z3 | z6 x7 y7 z7
+  const __m256 xy = _mm256_shuffle_ps(m14, m25, _MM_SHUFFLE(2, 1, 3, 2));  // x2 y2 x3 y3
+  const __m256 yz = _mm256_shuffle_ps(m03, m14, _MM_SHUFFLE(1, 0, 2, 1));  // y0 z0 y1 z1
+  x = _mm256_shuffle_ps(m03, xy, _MM_SHUFFLE(2, 0, 3, 0));
+  y = _mm256_shuffle_ps(yz, xy, _MM_SHUFFLE(3, 1, 2, 0));
+  z = _mm256_shuffle_ps(yz, m25, _MM_SHUFFLE(3, 0, 3, 1));
+}
+// The inverse: x, y, z of 8 vertices -> 24 floats at p.
+ANIMA_TARGET_AVX2 inline void store3x8(float* p, __m256 x, __m256 y, __m256 z) {
+  const __m256 rxy = _mm256_shuffle_ps(x, y, _MM_SHUFFLE(2, 0, 2, 0));  // x0 x2 y0 y2
+  const __m256 ryz = _mm256_shuffle_ps(y, z, _MM_SHUFFLE(3, 1, 3, 1));  // y1 y3 z1 z3
+  const __m256 rzx = _mm256_shuffle_ps(z, x, _MM_SHUFFLE(3, 1, 2, 0));  // z0 z2 x1 x3
+  const __m256 m03 = _mm256_shuffle_ps(rxy, rzx, _MM_SHUFFLE(2, 0, 2, 0));
+  const __m256 m14 = _mm256_shuffle_ps(ryz, rxy, _MM_SHUFFLE(3, 1, 2, 0));
+  const __m256 m25 = _mm256_shuffle_ps(rzx, ryz, _MM_SHUFFLE(3, 1, 3, 1));
+  _mm256_storeu_ps(p, _mm256_permute2f128_ps(m03, m14, 0x20));
+  _mm256_storeu_ps(p + 8, _mm256_permute2f128_ps(m25, m03, 0x30));
+  _mm256_storeu_ps(p + 16, _mm256_permute2f128_ps(m14, m25, 0x31));
+}
+// 8 vec4 at p (32 floats) -> x, y, z, w.
+ANIMA_TARGET_AVX2 inline void load4x8(const float* p, __m256& x, __m256& y, __m256& z, __m256& w) {
+  __m256 a = _mm256_loadu2_m128(p + 16, p), b = _mm256_loadu2_m128(p + 20, p + 4);
+  __m256 c = _mm256_loadu2_m128(p + 24, p + 8), d = _mm256_loadu2_m128(p + 28, p + 12);
+  const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
+  const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+  x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+  y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+  w = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+ANIMA_TARGET_AVX2 inline void store4x8(float* p, __m256 x, __m256 y, __m256 z, __m256 w) {
+  const __m256 t0 = _mm256_unpacklo_ps(x, y), t1 = _mm256_unpackhi_ps(x, y);
+  const __m256 t2 = _mm256_unpacklo_ps(z, w), t3 = _mm256_unpackhi_ps(z, w);
+  const __m256 a = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), b = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 c = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), d = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+  _mm256_storeu2_m128(p + 16, p, a);
+  _mm256_storeu2_m128(p + 20, p + 4, b);
+  _mm256_storeu2_m128(p + 24, p + 8, c);
+  _mm256_storeu2_m128(p + 28, p + 12, d);
+}
+// Rows r[0..7] (8 floats each) -> lanes 0, 1, 2 (lo*) and 4, 5, 6 (hi*) of every row, one
+// register per lane index holding that lane of all 8 rows. Lanes 3 and 7 (the matrix columns'
+// w) are not needed.
+ANIMA_TARGET_AVX2 inline void transpose8_xyz(const __m256* r, __m256* lo, __m256* hi) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
+  const __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
+  const __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
+  const __m256 s0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0)), s4 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(1, 0, 1, 0));
+  const __m256 s1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2)), s5 = _mm256_shuffle_ps(t4, t6, _MM_SHUFFLE(3, 2, 3, 2));
+  const __m256 s2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0)), s6 = _mm256_shuffle_ps(t5, t7, _MM_SHUFFLE(1, 0, 1, 0));
+  lo[0] = _mm256_permute2f128_ps(s0, s4, 0x20);
+  lo[1] = _mm256_permute2f128_ps(s1, s5, 0x20);
+  lo[2] = _mm256_permute2f128_ps(s2, s6, 0x20);
+  hi[0] = _mm256_permute2f128_ps(s0, s4, 0x31);
+  hi[1] = _mm256_permute2f128_ps(s1, s5, 0x31);
+  hi[2] = _mm256_permute2f128_ps(s2, s6, 0x31);
+}
+// (x, y, z) / |(x, y, z)| per lane, or the fallback where the length is zero. rsqrt + one Newton
+// step (about 23 bits), as normalize3.
+ANIMA_TARGET_AVX2 inline void normalize3x8(__m256& x, __m256& y, __m256& z, __m256 fx, __m256 fy, __m256 fz) {
+  const __m256 len2 = _mm256_fmadd_ps(x, x, _mm256_fmadd_ps(y, y, _mm256_mul_ps(z, z)));
+  const __m256 e = _mm256_rsqrt_ps(len2);
+  const __m256 inv = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), e), _mm256_fnmadd_ps(_mm256_mul_ps(len2, e), e, _mm256_set1_ps(3.0f)));
+  const __m256 ok = _mm256_cmp_ps(len2, _mm256_set1_ps(skin::kMinSkinnedLength2), _CMP_GE_OQ);
+  x = _mm256_blendv_ps(fx, _mm256_mul_ps(x, inv), ok);
+  y = _mm256_blendv_ps(fy, _mm256_mul_ps(y, inv), ok);
+  z = _mm256_blendv_ps(fz, _mm256_mul_ps(z, inv), ok);
+}
+
+struct Vec3x8 {
+  __m256 x, y, z;
+};
+ANIMA_TARGET_AVX2 inline Vec3x8 cross8(const Vec3x8& a, const Vec3x8& b) {
+  return {_mm256_fmsub_ps(a.y, b.z, _mm256_mul_ps(a.z, b.y)), _mm256_fmsub_ps(a.z, b.x, _mm256_mul_ps(a.x, b.z)),
+          _mm256_fmsub_ps(a.x, b.y, _mm256_mul_ps(a.y, b.x))};
+}
+// c0 * v.x + c1 * v.y + c2 * v.z (+ c3).
+ANIMA_TARGET_AVX2 inline Vec3x8 mul3x8(const Vec3x8& c0, const Vec3x8& c1, const Vec3x8& c2, __m256 vx, __m256 vy, __m256 vz) {
+  return {_mm256_fmadd_ps(c0.x, vx, _mm256_fmadd_ps(c1.x, vy, _mm256_mul_ps(c2.x, vz))),
+          _mm256_fmadd_ps(c0.y, vx, _mm256_fmadd_ps(c1.y, vy, _mm256_mul_ps(c2.y, vz))),
+          _mm256_fmadd_ps(c0.z, vx, _mm256_fmadd_ps(c1.z, vy, _mm256_mul_ps(c2.z, vz)))};
+}
+
+// Whether every joint index is inside the palette (then the kernels skip the per-influence check).
+ANIMA_TARGET_AVX2 bool joints_in_range(std::span<const std::uint16_t> joints, std::size_t palette_size) {
+  if (palette_size > 0xFFFF) return true;
+  const __m256i limit = _mm256_set1_epi16(static_cast<short>(palette_size - 1));
+  const __m256i bias = _mm256_set1_epi16(static_cast<short>(0x8000));  // unsigned compare via signed
+  const __m256i lim = _mm256_xor_si256(limit, bias);
+  __m256i bad = _mm256_setzero_si256();
+  std::size_t i = 0;
+  for (; i + 16 <= joints.size(); i += 16) {
+    const __m256i j = _mm256_xor_si256(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(joints.data() + i)), bias);
+    bad = _mm256_or_si256(bad, _mm256_cmpgt_epi16(j, lim));
+  }
+  bool ok = _mm256_testz_si256(bad, bad);
+  for (; i < joints.size(); ++i) ok = ok && joints[i] < palette_size;
+  return ok;
+}
+
+#define ANIMA_ALWAYS_INLINE inline __attribute__((always_inline))
+
+// Blended matrices of 8 vertices, one 16-float column-major matrix each, 64-byte aligned.
+struct Blended8 {
+  alignas(64) float m[8 * 16];
+};
+alignas(64) constexpr float kZeroMatrix[16] = {};  // the matrix of a joint index past the palette
+
+// Blends vertices v .. v + 7 into `out` (AVX2: two 256-bit FMAs per influence). kChecked: joint
+// indices may lie past the palette (they blend the zero matrix, as the reference skips them).
+template <int N, bool kChecked>
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE void blend8_avx2(const skin::LinearSkinningJob& job, std::size_t v, Blended8& out) {
+  const std::uint32_t palette_size = static_cast<std::uint32_t>(job.palette.size());
+  const std::uint32_t inf = N > 0 ? std::uint32_t(N) : job.influences;
+  const float* pal = &job.palette[0][0][0];
+  for (int i = 0; i < 8; ++i) {
+    const std::size_t base = (v + static_cast<std::size_t>(i)) * inf;
+    __m256 a = _mm256_setzero_ps(), b = _mm256_setzero_ps();
+    for (std::uint32_t k = 0; k < inf; ++k) {
+      const std::uint32_t j = job.joints[base + k];
+      const float* m = !kChecked || j < palette_size ? pal + 16 * static_cast<std::size_t>(j) : kZeroMatrix;
+      const __m256 w = _mm256_broadcast_ss(&job.weights[base + k]);
+      a = _mm256_fmadd_ps(_mm256_loadu_ps(m), w, a);
+      b = _mm256_fmadd_ps(_mm256_loadu_ps(m + 8), w, b);
+    }
+    _mm256_store_ps(out.m + 16 * i, a);
+    _mm256_store_ps(out.m + 16 * i + 8, b);
+  }
+}
+
+// The same with AVX-512: a whole matrix per 512-bit FMA, half the blend's instructions.
+template <int N, bool kChecked>
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE void blend8_avx512(const skin::LinearSkinningJob& job, std::size_t v, Blended8& out) {
+  const std::uint32_t palette_size = static_cast<std::uint32_t>(job.palette.size());
+  const std::uint32_t inf = N > 0 ? std::uint32_t(N) : job.influences;
+  const float* pal = &job.palette[0][0][0];
+  for (int i = 0; i < 8; ++i) {
+    const std::size_t base = (v + static_cast<std::size_t>(i)) * inf;
+    __m512 a = _mm512_setzero_ps();
+    for (std::uint32_t k = 0; k < inf; ++k) {
+      const std::uint32_t j = job.joints[base + k];
+      const float* m = !kChecked || j < palette_size ? pal + 16 * static_cast<std::size_t>(j) : kZeroMatrix;
+      a = _mm512_fmadd_ps(_mm512_loadu_ps(m), _mm512_set1_ps(job.weights[base + k]), a);
+    }
+    _mm512_store_ps(out.m + 16 * i, a);
+  }
+}
+
+// Transforms vertices v .. v + 7 by their blended matrices, 8 vertices per instruction.
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE void transform8(const skin::LinearSkinningJob& job, std::size_t v, const Blended8& blended) {
+  Vec3x8 c0, c1, c2, c3;
+  {
+    __m256 rows[8], lo[3], hi[3];
+    for (int i = 0; i < 8; ++i) rows[i] = _mm256_load_ps(blended.m + 16 * i);  // columns 0 | 1
+    transpose8_xyz(rows, lo, hi);
+    c0 = {lo[0], lo[1], lo[2]};
+    c1 = {hi[0], hi[1], hi[2]};
+    for (int i = 0; i < 8; ++i) rows[i] = _mm256_load_ps(blended.m + 16 * i + 8);  // columns 2 | 3
+    transpose8_xyz(rows, lo, hi);
+    c2 = {lo[0], lo[1], lo[2]};
+    c3 = {hi[0], hi[1], hi[2]};
+  }
+  if (!job.out_normals.empty()) {
+    __m256 nx, ny, nz;
+    load3x8(&job.in_normals[v].x, nx, ny, nz);
+    // Cofactor columns c1 x c2, c2 x c0, c0 x c1 (det * inverse-transpose).
+    Vec3x8 n = mul3x8(cross8(c1, c2), cross8(c2, c0), cross8(c0, c1), nx, ny, nz);
+    normalize3x8(n.x, n.y, n.z, nx, ny, nz);
+    store3x8(&job.out_normals[v].x, n.x, n.y, n.z);
+  }
+  if (!job.out_tangents.empty()) {
+    __m256 tx, ty, tz, tw;
+    load4x8(&job.in_tangents[v].x, tx, ty, tz, tw);
+    Vec3x8 t = mul3x8(c0, c1, c2, tx, ty, tz);
+    normalize3x8(t.x, t.y, t.z, tx, ty, tz);
+    store4x8(&job.out_tangents[v].x, t.x, t.y, t.z, tw);
+  }
+  __m256 px, py, pz;
+  load3x8(&job.in_positions[v].x, px, py, pz);
+  const Vec3x8 p = mul3x8(c0, c1, c2, px, py, pz);
+  store3x8(&job.out_positions[v].x, _mm256_add_ps(p.x, c3.x), _mm256_add_ps(p.y, c3.y), _mm256_add_ps(p.z, c3.z));
+}
+
+// Vertices [begin, end) in blocks of 8 (the rest by skin_range_avx2). Only when no output
+// stream overlaps an input stream (wide_stores): a block reads its inputs, then writes.
+template <int N, bool kChecked>
+ANIMA_TARGET_AVX2 void skin_range_avx2_x8(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end) {
+  Blended8 blended;
+  std::size_t v = begin;
+  for (; v + 8 <= end; v += 8) {
+    blend8_avx2<N, kChecked>(job, v, blended);
+    transform8(job, v, blended);
+  }
+  if (v < end) skin_range_avx2<N>(job, v, end, true);
+}
+
+template <int N, bool kChecked>
+ANIMA_TARGET_AVX512 void skin_range_avx512_x8(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end) {
+  Blended8 blended;
+  std::size_t v = begin;
+  for (; v + 8 <= end; v += 8) {
+    blend8_avx512<N, kChecked>(job, v, blended);
+    transform8(job, v, blended);
+  }
+  if (v < end) skin_range_avx2<N>(job, v, end, true);
 }
 #endif
 
@@ -251,6 +473,10 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
     }
     __m128 r = _mm256_castps256_ps128(acc), d = _mm256_extractf128_ps(acc, 1);
     const __m128 len2 = _mm_dp_ps(r, r, 0xFF);
+    if (!(_mm_cvtss_f32(len2) >= skin::kMinSkinnedLength2)) {  // the reference's no-influence case
+      (void)sub_job(job, v, v + 1).run();
+      continue;
+    }
     const __m128 e = _mm_rsqrt_ps(len2);
     const __m128 inv = _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), e), _mm_fnmadd_ps(_mm_mul_ps(len2, e), e, _mm_set1_ps(3.0f)));
     r = _mm_mul_ps(r, inv);
@@ -285,6 +511,133 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
 }
 #endif
 
+#if ANIMA_RUNTIME_HAS_AVX2
+// --- Dual quaternions, 8 vertices at a time (4 influences) ---------------------------------------
+// Per vertex the four (real | dual) pairs are loaded whole, the signs of their real parts' dots
+// with influence 0's (the reference's pivot when its weight is not 0) come from horizontal adds,
+// and the signed weights blend the pairs with four 256-bit FMAs. The eight blended pairs are then
+// transposed so that normalization, translation and the rotations of positions, normals and
+// tangents run on 8 vertices per instruction.
+
+// v rotated by the unit quaternions (x, y, z, w) lane-wise: v + 2 q.xyz x (q.xyz x v + q.w v).
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE Vec3x8 rotate8(const Vec3x8& q, __m256 qw, const Vec3x8& v) {
+  const Vec3x8 c = cross8(q, v);
+  const Vec3x8 t{_mm256_fmadd_ps(qw, v.x, c.x), _mm256_fmadd_ps(qw, v.y, c.y), _mm256_fmadd_ps(qw, v.z, c.z)};
+  const Vec3x8 u = cross8(q, t);
+  const __m256 two = _mm256_set1_ps(2.0f);
+  return {_mm256_fmadd_ps(two, u.x, v.x), _mm256_fmadd_ps(two, u.y, v.y), _mm256_fmadd_ps(two, u.z, v.z)};
+}
+
+// 8 vec4 at p, p + stride, ... (floats) -> x, y, z, w (lanes in vertex order).
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE void load4x8_strided(const float* p, std::size_t stride, __m256& x, __m256& y, __m256& z, __m256& w) {
+  const __m256 a = _mm256_loadu2_m128(p + 4 * stride, p), b = _mm256_loadu2_m128(p + 5 * stride, p + stride);
+  const __m256 c = _mm256_loadu2_m128(p + 6 * stride, p + 2 * stride), d = _mm256_loadu2_m128(p + 7 * stride, p + 3 * stride);
+  const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
+  const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+  x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+  y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+  z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+  w = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+// Vertices v .. v + 7; false (nothing written) when a vertex leaves the fast case: influence 0
+// without weight (the pivot would be another influence) or a blended real part that vanishes.
+// Joint indices are inside the palette (checked by the caller).
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE bool skin_dq_block8(const skin::DualQuatSkinningJob& job, std::size_t v) {
+  constexpr std::size_t kStride = sizeof(skin::DualQuatBone) / sizeof(float);
+  const float* pal = &job.palette[0].dq.real.x;
+  alignas(32) float blended[8][8];  // per vertex: real xyzw, dual xyzw
+  alignas(32) float scale[8];
+  bool pivot_ok = true;
+  for (int i = 0; i < 8; ++i) {
+    const std::size_t base = (v + static_cast<std::size_t>(i)) * 4;
+    const float* w = &job.weights[base];
+    const std::uint16_t* j = &job.joints[base];
+    const float* b0 = pal + kStride * j[0];
+    const float* b1 = pal + kStride * j[1];
+    const float* b2 = pal + kStride * j[2];
+    const float* b3 = pal + kStride * j[3];
+    pivot_ok &= w[0] != 0.0f;
+    const __m256 q0 = _mm256_loadu_ps(b0), q1 = _mm256_loadu_ps(b1), q2 = _mm256_loadu_ps(b2), q3 = _mm256_loadu_ps(b3);
+    const __m128 r0 = _mm256_castps256_ps128(q0);
+    const __m128 d01 = _mm_hadd_ps(_mm_mul_ps(r0, r0), _mm_mul_ps(r0, _mm256_castps256_ps128(q1)));
+    const __m128 d23 = _mm_hadd_ps(_mm_mul_ps(r0, _mm256_castps256_ps128(q2)), _mm_mul_ps(r0, _mm256_castps256_ps128(q3)));
+    const __m128 dots = _mm_hadd_ps(d01, d23);  // r0 . r_k for k = 0 .. 3 (k = 0: >= 0)
+    alignas(16) float sw[4];
+    _mm_store_ps(sw, _mm_xor_ps(_mm_loadu_ps(w), _mm_and_ps(_mm_cmplt_ps(dots, _mm_setzero_ps()), _mm_set1_ps(-0.0f))));
+    __m256 acc = _mm256_mul_ps(q0, _mm256_broadcast_ss(sw));
+    acc = _mm256_fmadd_ps(q1, _mm256_broadcast_ss(sw + 1), acc);
+    acc = _mm256_fmadd_ps(q2, _mm256_broadcast_ss(sw + 2), acc);
+    acc = _mm256_fmadd_ps(q3, _mm256_broadcast_ss(sw + 3), acc);
+    _mm256_store_ps(blended[i], acc);
+    // The blended uniform scale (scale[0][0] of each bone), over the weight sum as the reference.
+    float sc = b0[8] * w[0];
+    sc += b1[8] * w[1];
+    sc += b2[8] * w[2];
+    sc += b3[8] * w[3];
+    const float total = ((w[0] + w[1]) + w[2]) + w[3];
+    if (total > 0.0f && total != 1.0f) sc *= 1.0f / total;
+    scale[i] = sc;
+  }
+  if (!pivot_ok) return false;
+  Vec3x8 r, d;
+  __m256 rw, dw;
+  load4x8_strided(&blended[0][0], 8, r.x, r.y, r.z, rw);
+  load4x8_strided(&blended[0][4], 8, d.x, d.y, d.z, dw);
+  const __m256 len2 = _mm256_fmadd_ps(r.x, r.x, _mm256_fmadd_ps(r.y, r.y, _mm256_fmadd_ps(r.z, r.z, _mm256_mul_ps(rw, rw))));
+  if (_mm256_movemask_ps(_mm256_cmp_ps(len2, _mm256_set1_ps(skin::kMinSkinnedLength2), _CMP_GE_OQ)) != 0xFF) return false;
+  const __m256 e = _mm256_rsqrt_ps(len2);
+  const __m256 inv = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), e), _mm256_fnmadd_ps(_mm256_mul_ps(len2, e), e, _mm256_set1_ps(3.0f)));
+  r = {_mm256_mul_ps(r.x, inv), _mm256_mul_ps(r.y, inv), _mm256_mul_ps(r.z, inv)};
+  rw = _mm256_mul_ps(rw, inv);
+  d = {_mm256_mul_ps(d.x, inv), _mm256_mul_ps(d.y, inv), _mm256_mul_ps(d.z, inv)};
+  dw = _mm256_mul_ps(dw, inv);
+  if (!job.out_normals.empty()) {
+    Vec3x8 n;
+    load3x8(&job.in_normals[v].x, n.x, n.y, n.z);
+    Vec3x8 o = rotate8(r, rw, n);
+    normalize3x8(o.x, o.y, o.z, n.x, n.y, n.z);
+    store3x8(&job.out_normals[v].x, o.x, o.y, o.z);
+  }
+  if (!job.out_tangents.empty()) {
+    Vec3x8 t;
+    __m256 tw;
+    load4x8(&job.in_tangents[v].x, t.x, t.y, t.z, tw);
+    Vec3x8 o = rotate8(r, rw, t);
+    normalize3x8(o.x, o.y, o.z, t.x, t.y, t.z);
+    store4x8(&job.out_tangents[v].x, o.x, o.y, o.z, tw);
+  }
+  // Translation 2 (r.w d.xyz - d.w r.xyz + r.xyz x d.xyz).
+  const Vec3x8 rd = cross8(r, d);
+  const __m256 two = _mm256_set1_ps(2.0f);
+  const Vec3x8 t{_mm256_mul_ps(two, _mm256_add_ps(_mm256_fmsub_ps(rw, d.x, _mm256_mul_ps(dw, r.x)), rd.x)),
+                 _mm256_mul_ps(two, _mm256_add_ps(_mm256_fmsub_ps(rw, d.y, _mm256_mul_ps(dw, r.y)), rd.y)),
+                 _mm256_mul_ps(two, _mm256_add_ps(_mm256_fmsub_ps(rw, d.z, _mm256_mul_ps(dw, r.z)), rd.z))};
+  Vec3x8 p;
+  load3x8(&job.in_positions[v].x, p.x, p.y, p.z);
+  const __m256 s8 = _mm256_load_ps(scale);
+  p = {_mm256_mul_ps(p.x, s8), _mm256_mul_ps(p.y, s8), _mm256_mul_ps(p.z, s8)};
+  const Vec3x8 o = rotate8(r, rw, p);
+  store3x8(&job.out_positions[v].x, _mm256_add_ps(o.x, t.x), _mm256_add_ps(o.y, t.y), _mm256_add_ps(o.z, t.z));
+  return true;
+}
+
+// Vertices [begin, end) of a 4-influence job with in-range joints and outputs that do not overlap
+// inputs, in blocks of 8; a block that leaves the fast case and the tail run per vertex.
+ANIMA_TARGET_AVX2 void skin_dq_range_avx2_x8(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+  std::size_t v = begin;
+  for (; v + 8 <= end; v += 8)
+    if (!skin_dq_block8(job, v)) skin_dq_range_avx2<4>(job, v, v + 8, true);
+  if (v < end) skin_dq_range_avx2<4>(job, v, end, true);
+}
+ANIMA_TARGET_AVX512 void skin_dq_range_avx512_x8(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+  std::size_t v = begin;
+  for (; v + 8 <= end; v += 8)
+    if (!skin_dq_block8(job, v)) skin_dq_range_avx2<4>(job, v, v + 8, true);
+  if (v < end) skin_dq_range_avx2<4>(job, v, end, true);
+}
+#endif
+
 // 16-byte stores of a vec3 spill into the next element: allowed when no output stream overlaps
 // an input stream (skinning in place then still reads every input before it is overwritten).
 template <class Job>
@@ -309,6 +662,7 @@ bool wide_stores(const Job& job) {
 bool uniform_scale_palette(std::span<const skin::DualQuatBone> palette) {
   for (const skin::DualQuatBone& b : palette) {
     const float sc = b.scale[0][0];
+    if (!(std::abs(sc) >= 1e-6f)) return false;  // a collapsed bone: the reference's cofactor case
     const float tol = 1e-5f * std::max(1.0f, std::abs(sc));
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r)
@@ -319,9 +673,16 @@ bool uniform_scale_palette(std::span<const skin::DualQuatBone> palette) {
 
 void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path, bool wide) {
 #if ANIMA_RUNTIME_HAS_AVX2
-  if (path == SimdPath::kAvx2) {
-    if (job.influences == 4) return skin_range_avx2<4>(job, begin, end, wide);
-    return skin_range_avx2<0>(job, begin, end, wide);
+  if (has_avx2(path)) {
+    const bool four = job.influences == 4;
+    if (!wide) return four ? skin_range_avx2<4>(job, begin, end, false) : skin_range_avx2<0>(job, begin, end, false);
+    const bool in_range = joints_in_range(job.joints.subspan(begin * job.influences, (end - begin) * job.influences), job.palette.size());
+    if (path == SimdPath::kAvx512) {
+      if (in_range) return four ? skin_range_avx512_x8<4, false>(job, begin, end) : skin_range_avx512_x8<0, false>(job, begin, end);
+      return four ? skin_range_avx512_x8<4, true>(job, begin, end) : skin_range_avx512_x8<0, true>(job, begin, end);
+    }
+    if (in_range) return four ? skin_range_avx2_x8<4, false>(job, begin, end) : skin_range_avx2_x8<0, false>(job, begin, end);
+    return four ? skin_range_avx2_x8<4, true>(job, begin, end) : skin_range_avx2_x8<0, true>(job, begin, end);
   }
 #endif
   (void)wide;
@@ -360,10 +721,12 @@ Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOption
   ANIMA_CHECK(job.validate());
   const SimdPath path = resolve(options.path);
   const std::size_t n = job.in_positions.size();
-  const bool fast = path == SimdPath::kAvx2 && uniform_scale_palette(job.palette);
+  const bool fast = has_avx2(path) && uniform_scale_palette(job.palette);
   const bool wide = wide_stores(job);
   auto range = [&](std::size_t b, std::size_t e) {
 #if ANIMA_RUNTIME_HAS_AVX2
+    if (fast && job.influences == 4 && wide && joints_in_range(job.joints.subspan(b * 4, (e - b) * 4), job.palette.size()))
+      return path == SimdPath::kAvx512 ? skin_dq_range_avx512_x8(job, b, e) : skin_dq_range_avx2_x8(job, b, e);
     if (fast) return job.influences == 4 ? skin_dq_range_avx2<4>(job, b, e, wide) : skin_dq_range_avx2<0>(job, b, e, wide);
 #endif
     (void)sub_job(job, b, e).run();  // validated already: cannot fail

@@ -54,12 +54,12 @@ Status LinearSkinningJob::run() const {
         const glm::mat3 cof(glm::cross(c1, c2), glm::cross(c2, c0), glm::cross(c0, c1));
         const vec3 nrm = cof * in_normals[v];
         const float len2 = glm::dot(nrm, nrm);
-        out_normals[v] = len2 > 0.0f ? nrm / std::sqrt(len2) : in_normals[v];
+        out_normals[v] = len2 >= kMinSkinnedLength2 ? nrm / std::sqrt(len2) : in_normals[v];
       }
       if (do_tangents) {
         const vec3 t = glm::mat3(c0, c1, c2) * vec3(in_tangents[v]);
         const float len2 = glm::dot(t, t);
-        out_tangents[v] = vec4(len2 > 0.0f ? t / std::sqrt(len2) : vec3(in_tangents[v]), in_tangents[v].w);
+        out_tangents[v] = vec4(len2 >= kMinSkinnedLength2 ? t / std::sqrt(len2) : vec3(in_tangents[v]), in_tangents[v].w);
       }
     }
   }
@@ -139,13 +139,14 @@ Status DualQuatSkinningJob::run() const {
       s += b.scale * w;
       total += w;
     }
-    const float len = std::sqrt(glm::dot(real, real));
-    if (!(len > 0.0f)) {  // no influence: the vertex stays where it is
+    const float real_len2 = glm::dot(real, real);
+    if (!(real_len2 >= kMinSkinnedLength2)) {  // no influence: the vertex stays where it is
       out_positions[v] = in_positions[v];
       if (do_normals) out_normals[v] = in_normals[v];
       if (do_tangents) out_tangents[v] = in_tangents[v];
       continue;
     }
+    const float len = std::sqrt(real_len2);
     real = real * (1.0f / len);
     dual = dual * (1.0f / len);
     // The blended dual part is not exactly orthogonal to the real part; translation from the
@@ -159,12 +160,12 @@ Status DualQuatSkinningJob::run() const {
       const glm::mat3 cof(glm::cross(c1, c2), glm::cross(c2, c0), glm::cross(c0, c1));
       const vec3 nrm = real * (cof * in_normals[v]);
       const float len2 = glm::dot(nrm, nrm);
-      out_normals[v] = len2 > 0.0f ? nrm / std::sqrt(len2) : in_normals[v];
+      out_normals[v] = len2 >= kMinSkinnedLength2 ? nrm / std::sqrt(len2) : in_normals[v];
     }
     if (do_tangents) {
       const vec3 tg = real * (s * vec3(in_tangents[v]));
       const float len2 = glm::dot(tg, tg);
-      out_tangents[v] = vec4(len2 > 0.0f ? tg / std::sqrt(len2) : vec3(in_tangents[v]), in_tangents[v].w);
+      out_tangents[v] = vec4(len2 >= kMinSkinnedLength2 ? tg / std::sqrt(len2) : vec3(in_tangents[v]), in_tangents[v].w);
     }
   }
   return ok();

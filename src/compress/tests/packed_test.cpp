@@ -110,7 +110,7 @@ TEST(PackedClip, EveryClipStaysWithinTheBoundByTheMetric) {
 }
 
 TEST(PackedClip, SimdPathsMatchTheScalarReferenceOnEverySample) {
-  const bool avx2 = runtime::best_path() == SimdPath::kAvx2;
+  const bool avx2 = runtime::has_avx2(runtime::best_path());
   for (const Case& c : cases()) {
     compress::Options o;
     o.unit_m = c.unit_m;

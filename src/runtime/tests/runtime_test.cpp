@@ -306,7 +306,7 @@ TEST(RuntimeBlend, WeightedAverageShortestArcAndRest) {
 
 TEST(RuntimeSoa, BlendLocalToModelPaletteSse2MatchScalarOnEveryClip) {
   if (runtime::best_path() == SimdPath::kScalar) GTEST_SKIP() << "no SSE2 on this CPU";
-  const bool avx2 = runtime::best_path() == SimdPath::kAvx2;
+  const bool avx2 = runtime::has_avx2(runtime::best_path());
   if (!avx2) std::printf("  no AVX2 + FMA on this CPU: only SSE2 is compared\n");
   const auto cases = all_cases();
   // Blend each clip with itself half a cycle later and with the rest pose (three inputs).
@@ -428,7 +428,8 @@ void check_skinning(const Asset& a, const char* label) {
       for (const runtime::SkinningOptions& o :
            {runtime::SkinningOptions{SimdPath::kScalar, false, 2048}, runtime::SkinningOptions{SimdPath::kSse2, false, 2048},
             runtime::SkinningOptions{SimdPath::kSse2, true, 256}, runtime::SkinningOptions{SimdPath::kScalar, true, 100},
-            runtime::SkinningOptions{SimdPath::kAvx2, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx2, true, 300}}) {
+            runtime::SkinningOptions{SimdPath::kAvx2, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx2, true, 300},
+            runtime::SkinningOptions{SimdPath::kAvx512, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx512, true, 300}}) {
         std::fill(p.begin(), p.end(), vec3(1e9f));
         ASSERT_TRUE(runtime::skin_linear(skin::make_skinning_job(m, palette, p, nn), o).has_value());
         float worst = 0.0f;
@@ -438,7 +439,7 @@ void check_skinning(const Asset& a, const char* label) {
             if (normals) worst = std::max(worst, std::abs(nn[i][k] - n_ref[i][k]));
           }
         }
-        EXPECT_LE(worst, 1e-5f) << runtime::to_string(o.path) << (o.parallel ? " parallel" : "");
+        EXPECT_LE(worst, 1e-5f) << runtime::to_string(runtime::resolve(o.path)) << (o.parallel ? " parallel" : "");
       }
     }
   }
@@ -447,7 +448,7 @@ void check_skinning(const Asset& a, const char* label) {
     const SkinnedMesh& m = a.meshes[0];
     std::vector<vec3> p_ref(m.vertex_count()), n_ref(m.normals.size());
     ASSERT_TRUE(skin::make_skinning_job(m, palette, p_ref, n_ref).run().has_value());
-    for (SimdPath path : {SimdPath::kScalar, SimdPath::kSse2, SimdPath::kAvx2}) {
+    for (SimdPath path : {SimdPath::kScalar, SimdPath::kSse2, SimdPath::kAvx2, SimdPath::kAvx512}) {
       std::vector<vec3> pos = m.positions, nrm = m.normals;
       skin::LinearSkinningJob job = skin::make_skinning_job(m, palette, pos, nrm);
       job.in_positions = pos;
@@ -491,7 +492,8 @@ void check_dq_skinning(const Asset& a, const char* label) {
       ASSERT_TRUE(ref.run().has_value());
       for (const runtime::SkinningOptions& o :
            {runtime::SkinningOptions{SimdPath::kScalar, false, 2048}, runtime::SkinningOptions{SimdPath::kAvx2, false, 2048},
-            runtime::SkinningOptions{SimdPath::kAvx2, true, 300}}) {
+            runtime::SkinningOptions{SimdPath::kAvx2, true, 300}, runtime::SkinningOptions{SimdPath::kAvx512, false, 2048},
+            runtime::SkinningOptions{SimdPath::kAvx512, true, 300}}) {
         std::fill(p.begin(), p.end(), vec3(1e9f));
         skin::DualQuatSkinningJob job = ref;
         job.out_positions = p;
@@ -522,6 +524,86 @@ TEST(RuntimeSkinning, DualQuaternionSimdMatchesReference) {
   Asset scaled = *h;
   for (mat4& ib : scaled.meshes[0].inverse_bind) ib = glm::scale(ib, vec3(1.0f, 1.3f, 0.8f));
   check_dq_skinning(scaled, "procedural humanoid, non-uniform scale");
+}
+
+// Streams the block kernels treat specially: a vertex count that leaves a tail, 3, 4 and 8
+// influences, joint indices past the palette (the reference skips them), influence 0 without
+// weight (the dual-quaternion pivot moves), normals not of unit length, tangents. Every path,
+// serial and over threads (ranges of 333 vertices: some with bad indices, some without), gives
+// the reference's vertices for linear-blend and dual-quaternion skinning.
+TEST(RuntimeSkinning, EdgeCasesMatchReference) {
+  auto h = procedural::make_humanoid({.height_m = 1.8f, .mesh_detail = 1});
+  ASSERT_TRUE(h.has_value());
+  const SkinnedMesh& m = h->meshes[0];
+  ASSERT_EQ(m.influences_per_vertex, 4u);
+  const std::size_t joints = h->skeleton.joint_count();
+  std::vector<Transform> local(joints);
+  std::vector<mat4> model(joints), palette(joints);
+  std::vector<skin::DualQuatBone> bones(joints);
+  runtime::SamplingContext ctx(h->clips[0]);
+  ASSERT_TRUE(runtime::sample(h->clips[0], h->skeleton, 0.41f * h->clips[0].duration_s, ctx, local).has_value());
+  ASSERT_TRUE(skeleton::local_to_model(h->skeleton, local, model).has_value());
+  ASSERT_TRUE(skin::build_palette(model, m.inverse_bind, palette).has_value());
+  ASSERT_TRUE(skin::build_dual_quat_palette(palette, bones).has_value());
+  const std::size_t v = m.vertex_count() - 5;
+  ASSERT_GT(v, 2000u);
+  std::vector<vec3> pos(m.positions.begin(), m.positions.begin() + static_cast<std::ptrdiff_t>(v));
+  std::vector<vec3> nrm(v);
+  std::vector<vec4> tan(v);
+  for (std::size_t i = 0; i < v; ++i) {
+    nrm[i] = m.normals[i] * (0.5f + float(i % 5) * 0.3f);
+    tan[i] = vec4(glm::normalize(glm::cross(m.normals[i], vec3(0.3f, 0.2f, 1.0f))), i % 3 ? 1.0f : -1.0f);
+  }
+  for (std::uint32_t inf : {3u, 4u, 8u}) {
+    SCOPED_TRACE(std::to_string(inf) + " influences");
+    std::vector<std::uint16_t> jt(v * inf);
+    std::vector<float> wt(v * inf, 0.0f);
+    for (std::size_t i = 0; i < v; ++i) {
+      for (std::uint32_t k = 0; k < inf; ++k) {
+        jt[i * inf + k] = k < 4 ? m.joints[i * 4 + k] : static_cast<std::uint16_t>((i + k) % joints);
+        wt[i * inf + k] = k < 4 ? m.weights[i * 4 + k] : 0.05f * float(k - 3);
+      }
+      if (i % 13 == 5) std::swap(wt[i * inf], wt[i * inf + inf - 1]);  // influence 0 without weight
+      if (i < 700 && i % 17 == 3) jt[i * inf + 1] = static_cast<std::uint16_t>(joints + i % 3);  // past the palette
+      float total = 0.0f;
+      for (std::uint32_t k = 0; k < inf; ++k) total += wt[i * inf + k];
+      for (std::uint32_t k = 0; k < inf; ++k) wt[i * inf + k] /= total;
+    }
+    std::vector<vec3> p_ref(v), n_ref(v), p(v), n(v);
+    std::vector<vec4> t_ref(v), t(v);
+    const skin::LinearSkinningJob lbs{palette, inf, jt, wt, pos, nrm, tan, p_ref, n_ref, t_ref};
+    const skin::DualQuatSkinningJob dqs{bones, inf, jt, wt, pos, nrm, tan, p_ref, n_ref, t_ref};
+    for (bool dual : {false, true}) {
+      ASSERT_TRUE((dual ? dqs.run() : lbs.run()).has_value());
+      for (SimdPath path : {SimdPath::kScalar, SimdPath::kSse2, SimdPath::kAvx2, SimdPath::kAvx512}) {
+        for (bool parallel : {false, true}) {
+          std::fill(p.begin(), p.end(), vec3(1e9f));
+          std::fill(n.begin(), n.end(), vec3(1e9f));
+          std::fill(t.begin(), t.end(), vec4(1e9f));
+          const runtime::SkinningOptions o{path, parallel, 333};
+          if (dual) {
+            skin::DualQuatSkinningJob job = dqs;
+            job.out_positions = p, job.out_normals = n, job.out_tangents = t;
+            ASSERT_TRUE(runtime::skin_dual_quat(job, o).has_value());
+          } else {
+            skin::LinearSkinningJob job = lbs;
+            job.out_positions = p, job.out_normals = n, job.out_tangents = t;
+            ASSERT_TRUE(runtime::skin_linear(job, o).has_value());
+          }
+          float worst = 0.0f;
+          std::size_t worst_vertex = 0;
+          for (std::size_t i = 0; i < v; ++i) {
+            float e = std::abs(t[i].w - t_ref[i].w);
+            for (int k = 0; k < 3; ++k)
+              e = std::max({e, rel_diff(p[i][k], p_ref[i][k]), std::abs(n[i][k] - n_ref[i][k]), std::abs(t[i][k] - t_ref[i][k])});
+            if (!(e <= worst)) worst = e, worst_vertex = i;
+          }
+          EXPECT_LE(worst, 1e-5f) << (dual ? "DQS " : "LBS ") << runtime::to_string(runtime::resolve(path))
+                                  << (parallel ? " parallel" : "") << ", worst at vertex " << worst_vertex;
+        }
+      }
+    }
+  }
 }
 
 TEST(RuntimeSkinning, SimdAndThreadedMatchReference) {

@@ -30,10 +30,13 @@
 namespace anima::runtime {
 
 // Which implementation a job runs. kAuto picks the fastest the CPU supports, checked at run time:
-// kAvx2 (AVX2 + FMA) where the CPU has it, else kSse2 (the x86-64 baseline); other CPUs get
-// kScalar. A job without an AVX2 version runs its SSE2 one for kAvx2. Asking for a path the CPU
-// lacks runs the best one it has.
-enum class SimdPath : std::uint8_t { kAuto = 0, kScalar = 1, kSse2 = 2, kAvx2 = 3 };
+// kAvx512 (AVX-512 F/DQ/VL with AVX2 + FMA), else kAvx2 (AVX2 + FMA), else kSse2 (the x86-64
+// baseline); other CPUs get kScalar. A job without an AVX-512 version runs its AVX2 one for
+// kAvx512, a job without an AVX2 version its SSE2 one. Asking for a path the CPU lacks runs the
+// best one it has.
+enum class SimdPath : std::uint8_t { kAuto = 0, kScalar = 1, kSse2 = 2, kAvx2 = 3, kAvx512 = 4 };
+// Whether a (resolved) path may run AVX2 + FMA code.
+constexpr bool has_avx2(SimdPath p) { return p == SimdPath::kAvx2 || p == SimdPath::kAvx512; }
 const char* to_string(SimdPath p);
 // What kAuto resolves to on this machine.
 SimdPath best_path();
@@ -149,7 +152,7 @@ struct SkinningOptions {
 Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& options = {});
 
 // Dual-quaternion skinning, same contract and results (within 1e-5) as
-// skin::DualQuatSkinningJob::run. kAvx2 runs a SIMD path when every bone's scale part is a
+// skin::DualQuatSkinningJob::run. kAvx2 and kAvx512 run a SIMD path when every bone's scale part is a
 // uniform scale (rigid rigs, and rigs with a unit scale folded into the root); palettes with
 // non-uniform scale or shear, and the other paths, run the reference job (over TBB ranges when
 // parallel).

@@ -4,6 +4,7 @@
 // Stateless functions over caller-owned spans; nothing allocates.
 
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "anima/core/math.h"
@@ -11,6 +12,11 @@
 #include "anima/skin/mesh.h"
 
 namespace anima::skin {
+
+// A skinned normal, tangent or blended rotation whose squared length is below this (zero, or
+// denormal: its reciprocal square root would overflow) keeps the input instead of being
+// normalized, in the reference jobs and every SIMD path alike.
+inline constexpr float kMinSkinnedLength2 = std::numeric_limits<float>::min();
 
 // palette[j] = model[j] * inverse_bind[j]. All three spans have the skeleton's joint count.
 Status build_palette(std::span<const mat4> model, std::span<const mat4> inverse_bind, std::span<mat4> palette);
