@@ -1,5 +1,9 @@
 // SIMD / multithreaded linear-blend skinning, and binding clips to skeletons by joint name.
 #include <cmath>
+#include <cstdint>
+#include <new>
+#include <cstring>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -11,6 +15,8 @@
 
 namespace anima::runtime {
 namespace {
+
+constexpr std::size_t kAlignedPaletteJoints = 256;  // palettes copied to aligned stack buffers
 
 // A reference job (LinearSkinningJob or DualQuatSkinningJob: the same streams) restricted to
 // vertices [begin, end).
@@ -490,7 +496,7 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
     _mm_store_ps(wa, weight_acc);
     const float total = (wa[0] + wa[1]) + (wa[2] + wa[3]);
     float scale = (sa[0] + sa[1]) + (sa[2] + sa[3]);
-    if (total > 0.0f && total != 1.0f) scale /= total;
+    scale *= total > 0.0f ? 1.0f / total : 1.0f;  // no branch: whether total == 1 is random
     const float* p = &job.in_positions[v].x;
     const __m128 pin = _mm_mul_ps(_mm_setr_ps(p[0], p[1], p[2], 0.0f), _mm_set1_ps(scale));
     put3(job.out_positions[v], _mm_add_ps(rotate_q(r, pin), t), spare);
@@ -513,89 +519,87 @@ ANIMA_TARGET_AVX2 void skin_dq_range_avx2(const skin::DualQuatSkinningJob& job, 
 
 #if ANIMA_RUNTIME_HAS_AVX2
 // --- Dual quaternions, 8 vertices at a time (4 influences) ---------------------------------------
-// Per vertex the four (real | dual) pairs are loaded whole, the signs of their real parts' dots
-// with influence 0's (the reference's pivot when its weight is not 0) come from horizontal adds,
-// and the signed weights blend the pairs with four 256-bit FMAs. The eight blended pairs are then
-// transposed so that normalization, translation and the rotations of positions, normals and
-// tangents run on 8 vertices per instruction.
+// Two vertices share each register (lanes 0-3: vertex k, 4-7: vertex k + 4): the signs of the
+// influences' real parts' dots with influence 0's (the reference's pivot when its weight is not
+// 0) come from horizontal adds, the signed weights blend real and dual parts with FMAs, and one
+// 4x4 transposition per half gives structure of arrays, so that normalization, translation and
+// the rotations of positions, normals and tangents run on 8 vertices per instruction.
 
-// v rotated by the unit quaternions (x, y, z, w) lane-wise: v + 2 q.xyz x (q.xyz x v + q.w v).
-ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE Vec3x8 rotate8(const Vec3x8& q, __m256 qw, const Vec3x8& v) {
+// v rotated by the quaternions (x, y, z, w) lane-wise, k = 2 / |q|^2:
+// v + k q.xyz x (q.xyz x v + q.w v).
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE Vec3x8 rotate8(const Vec3x8& q, __m256 qw, const Vec3x8& v, __m256 k) {
   const Vec3x8 c = cross8(q, v);
   const Vec3x8 t{_mm256_fmadd_ps(qw, v.x, c.x), _mm256_fmadd_ps(qw, v.y, c.y), _mm256_fmadd_ps(qw, v.z, c.z)};
   const Vec3x8 u = cross8(q, t);
-  const __m256 two = _mm256_set1_ps(2.0f);
-  return {_mm256_fmadd_ps(two, u.x, v.x), _mm256_fmadd_ps(two, u.y, v.y), _mm256_fmadd_ps(two, u.z, v.z)};
+  return {_mm256_fmadd_ps(k, u.x, v.x), _mm256_fmadd_ps(k, u.y, v.y), _mm256_fmadd_ps(k, u.z, v.z)};
 }
 
-// 8 vec4 at p, p + stride, ... (floats) -> x, y, z, w (lanes in vertex order).
-ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE void load4x8_strided(const float* p, std::size_t stride, __m256& x, __m256& y, __m256& z, __m256& w) {
-  const __m256 a = _mm256_loadu2_m128(p + 4 * stride, p), b = _mm256_loadu2_m128(p + 5 * stride, p + stride);
-  const __m256 c = _mm256_loadu2_m128(p + 6 * stride, p + 2 * stride), d = _mm256_loadu2_m128(p + 7 * stride, p + 3 * stride);
-  const __m256 t0 = _mm256_unpacklo_ps(a, b), t1 = _mm256_unpackhi_ps(a, b);
-  const __m256 t2 = _mm256_unpacklo_ps(c, d), t3 = _mm256_unpackhi_ps(c, d);
+// Four rows of (vertex k | vertex k + 4) vec4 pairs -> x, y, z, w of the 8 vertices.
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE void transpose4x4x2(const __m256* r, __m256& x, __m256& y, __m256& z, __m256& w) {
+  const __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
+  const __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
   x = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
   y = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
   z = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
   w = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
 }
 
+// Blends vertices v .. v + 7 into structure of arrays (unnormalized); false when a vertex's
+// influence 0 has no weight.
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE bool blend_dq8(const skin::DualQuatSkinningJob& job, std::size_t v, const float* pal, std::size_t kStride,
+                                                   Vec3x8& r, __m256& rw, Vec3x8& d, __m256& dw) {
+  // Vertices k and k + 4 side by side (the lanes of the transposition that follows): real parts
+  // in one register, dual parts in another, so the dots and the blend serve two vertices each.
+  __m256 real[4], dual[4];
+  __m256 no_pivot = _mm256_setzero_ps();  // lanes 0 and 4: influence 0 without weight
+  for (int k = 0; k < 4; ++k) {
+    const std::size_t lo = (v + static_cast<std::size_t>(k)) * 4, hi = lo + 16;
+    const std::uint16_t* j = job.joints.data();
+    __m256 qr[4], qd[4];
+    for (int i = 0; i < 4; ++i) {
+      const float* a = pal + kStride * j[lo + i];
+      const float* b = pal + kStride * j[hi + i];
+      const __m256 qa = _mm256_loadu_ps(a), qb = _mm256_loadu_ps(b);  // real | dual
+      qr[i] = _mm256_permute2f128_ps(qa, qb, 0x20);
+      qd[i] = _mm256_permute2f128_ps(qa, qb, 0x31);
+    }
+    // Per half: r0 . r_i for i = 1 .. 3 in lanes 1 .. 3, lane 0 zero (r0 . r0 >= 0: no flip).
+    const __m256 d01 = _mm256_hadd_ps(_mm256_setzero_ps(), _mm256_mul_ps(qr[0], qr[1]));
+    const __m256 d23 = _mm256_hadd_ps(_mm256_mul_ps(qr[0], qr[2]), _mm256_mul_ps(qr[0], qr[3]));
+    const __m256 dots = _mm256_hadd_ps(d01, d23);
+    const __m256 w = _mm256_loadu2_m128(&job.weights[hi], &job.weights[lo]);
+    no_pivot = _mm256_or_ps(no_pivot, _mm256_cmp_ps(w, _mm256_setzero_ps(), _CMP_EQ_OQ));
+    const __m256 sw = _mm256_xor_ps(w, _mm256_and_ps(_mm256_cmp_ps(dots, _mm256_setzero_ps(), _CMP_LT_OQ), _mm256_set1_ps(-0.0f)));
+    const __m256 s0 = _mm256_permute_ps(sw, 0x00), s1 = _mm256_permute_ps(sw, 0x55);
+    const __m256 s2 = _mm256_permute_ps(sw, 0xAA), s3 = _mm256_permute_ps(sw, 0xFF);
+    real[k] = _mm256_fmadd_ps(qr[3], s3, _mm256_fmadd_ps(qr[2], s2, _mm256_fmadd_ps(qr[1], s1, _mm256_mul_ps(qr[0], s0))));
+    dual[k] = _mm256_fmadd_ps(qd[3], s3, _mm256_fmadd_ps(qd[2], s2, _mm256_fmadd_ps(qd[1], s1, _mm256_mul_ps(qd[0], s0))));
+  }
+  transpose4x4x2(real, r.x, r.y, r.z, rw);
+  transpose4x4x2(dual, d.x, d.y, d.z, dw);
+  return (_mm256_movemask_ps(no_pivot) & 0x11) == 0;
+}
+
 // Vertices v .. v + 7; false (nothing written) when a vertex leaves the fast case: influence 0
 // without weight (the pivot would be another influence) or a blended real part that vanishes.
-// Joint indices are inside the palette (checked by the caller).
-ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE bool skin_dq_block8(const skin::DualQuatSkinningJob& job, std::size_t v) {
-  constexpr std::size_t kStride = sizeof(skin::DualQuatBone) / sizeof(float);
-  const float* pal = &job.palette[0].dq.real.x;
-  alignas(32) float blended[8][8];  // per vertex: real xyzw, dual xyzw
-  alignas(32) float scale[8];
-  bool pivot_ok = true;
-  for (int i = 0; i < 8; ++i) {
-    const std::size_t base = (v + static_cast<std::size_t>(i)) * 4;
-    const float* w = &job.weights[base];
-    const std::uint16_t* j = &job.joints[base];
-    const float* b0 = pal + kStride * j[0];
-    const float* b1 = pal + kStride * j[1];
-    const float* b2 = pal + kStride * j[2];
-    const float* b3 = pal + kStride * j[3];
-    pivot_ok &= w[0] != 0.0f;
-    const __m256 q0 = _mm256_loadu_ps(b0), q1 = _mm256_loadu_ps(b1), q2 = _mm256_loadu_ps(b2), q3 = _mm256_loadu_ps(b3);
-    const __m128 r0 = _mm256_castps256_ps128(q0);
-    const __m128 d01 = _mm_hadd_ps(_mm_mul_ps(r0, r0), _mm_mul_ps(r0, _mm256_castps256_ps128(q1)));
-    const __m128 d23 = _mm_hadd_ps(_mm_mul_ps(r0, _mm256_castps256_ps128(q2)), _mm_mul_ps(r0, _mm256_castps256_ps128(q3)));
-    const __m128 dots = _mm_hadd_ps(d01, d23);  // r0 . r_k for k = 0 .. 3 (k = 0: >= 0)
-    alignas(16) float sw[4];
-    _mm_store_ps(sw, _mm_xor_ps(_mm_loadu_ps(w), _mm_and_ps(_mm_cmplt_ps(dots, _mm_setzero_ps()), _mm_set1_ps(-0.0f))));
-    __m256 acc = _mm256_mul_ps(q0, _mm256_broadcast_ss(sw));
-    acc = _mm256_fmadd_ps(q1, _mm256_broadcast_ss(sw + 1), acc);
-    acc = _mm256_fmadd_ps(q2, _mm256_broadcast_ss(sw + 2), acc);
-    acc = _mm256_fmadd_ps(q3, _mm256_broadcast_ss(sw + 3), acc);
-    _mm256_store_ps(blended[i], acc);
-    // The blended uniform scale (scale[0][0] of each bone), over the weight sum as the reference.
-    float sc = b0[8] * w[0];
-    sc += b1[8] * w[1];
-    sc += b2[8] * w[2];
-    sc += b3[8] * w[3];
-    const float total = ((w[0] + w[1]) + w[2]) + w[3];
-    if (total > 0.0f && total != 1.0f) sc *= 1.0f / total;
-    scale[i] = sc;
-  }
-  if (!pivot_ok) return false;
+// Joint indices are inside the palette and every bone has the uniform scale `scale` (checked by
+// the caller), so the blended scale is `scale` whatever the weights.
+ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE bool skin_dq_block8(const skin::DualQuatSkinningJob& job, std::size_t v, float scale,
+                                                        const float* pal, std::size_t stride) {
   Vec3x8 r, d;
   __m256 rw, dw;
-  load4x8_strided(&blended[0][0], 8, r.x, r.y, r.z, rw);
-  load4x8_strided(&blended[0][4], 8, d.x, d.y, d.z, dw);
+  if (!blend_dq8(job, v, pal, stride, r, rw, d, dw)) return false;
   const __m256 len2 = _mm256_fmadd_ps(r.x, r.x, _mm256_fmadd_ps(r.y, r.y, _mm256_fmadd_ps(r.z, r.z, _mm256_mul_ps(rw, rw))));
   if (_mm256_movemask_ps(_mm256_cmp_ps(len2, _mm256_set1_ps(skin::kMinSkinnedLength2), _CMP_GE_OQ)) != 0xFF) return false;
+  // The pair stays unnormalized: rotating by q / |q| is v + (2 / |q|^2) q.xyz x (q.xyz x v + q.w v),
+  // and the translation 2 (d / |q|) (r / |q|)* scales by the same 2 / |q|^2.
   const __m256 e = _mm256_rsqrt_ps(len2);
   const __m256 inv = _mm256_mul_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), e), _mm256_fnmadd_ps(_mm256_mul_ps(len2, e), e, _mm256_set1_ps(3.0f)));
-  r = {_mm256_mul_ps(r.x, inv), _mm256_mul_ps(r.y, inv), _mm256_mul_ps(r.z, inv)};
-  rw = _mm256_mul_ps(rw, inv);
-  d = {_mm256_mul_ps(d.x, inv), _mm256_mul_ps(d.y, inv), _mm256_mul_ps(d.z, inv)};
-  dw = _mm256_mul_ps(dw, inv);
+  const __m256 k = _mm256_mul_ps(_mm256_add_ps(inv, inv), inv);
   if (!job.out_normals.empty()) {
     Vec3x8 n;
     load3x8(&job.in_normals[v].x, n.x, n.y, n.z);
-    Vec3x8 o = rotate8(r, rw, n);
+    Vec3x8 o = rotate8(r, rw, n, k);
     normalize3x8(o.x, o.y, o.z, n.x, n.y, n.z);
     store3x8(&job.out_normals[v].x, o.x, o.y, o.z);
   }
@@ -603,38 +607,139 @@ ANIMA_TARGET_AVX2 ANIMA_ALWAYS_INLINE bool skin_dq_block8(const skin::DualQuatSk
     Vec3x8 t;
     __m256 tw;
     load4x8(&job.in_tangents[v].x, t.x, t.y, t.z, tw);
-    Vec3x8 o = rotate8(r, rw, t);
+    Vec3x8 o = rotate8(r, rw, t, k);
     normalize3x8(o.x, o.y, o.z, t.x, t.y, t.z);
     store4x8(&job.out_tangents[v].x, o.x, o.y, o.z, tw);
   }
-  // Translation 2 (r.w d.xyz - d.w r.xyz + r.xyz x d.xyz).
+  // Translation (2 / |q|^2) (r.w d.xyz - d.w r.xyz + r.xyz x d.xyz).
   const Vec3x8 rd = cross8(r, d);
-  const __m256 two = _mm256_set1_ps(2.0f);
-  const Vec3x8 t{_mm256_mul_ps(two, _mm256_add_ps(_mm256_fmsub_ps(rw, d.x, _mm256_mul_ps(dw, r.x)), rd.x)),
-                 _mm256_mul_ps(two, _mm256_add_ps(_mm256_fmsub_ps(rw, d.y, _mm256_mul_ps(dw, r.y)), rd.y)),
-                 _mm256_mul_ps(two, _mm256_add_ps(_mm256_fmsub_ps(rw, d.z, _mm256_mul_ps(dw, r.z)), rd.z))};
+  const Vec3x8 t{_mm256_mul_ps(k, _mm256_add_ps(_mm256_fmsub_ps(rw, d.x, _mm256_mul_ps(dw, r.x)), rd.x)),
+                 _mm256_mul_ps(k, _mm256_add_ps(_mm256_fmsub_ps(rw, d.y, _mm256_mul_ps(dw, r.y)), rd.y)),
+                 _mm256_mul_ps(k, _mm256_add_ps(_mm256_fmsub_ps(rw, d.z, _mm256_mul_ps(dw, r.z)), rd.z))};
   Vec3x8 p;
   load3x8(&job.in_positions[v].x, p.x, p.y, p.z);
-  const __m256 s8 = _mm256_load_ps(scale);
+  const __m256 s8 = _mm256_set1_ps(scale);
   p = {_mm256_mul_ps(p.x, s8), _mm256_mul_ps(p.y, s8), _mm256_mul_ps(p.z, s8)};
-  const Vec3x8 o = rotate8(r, rw, p);
+  const Vec3x8 o = rotate8(r, rw, p, k);
   store3x8(&job.out_positions[v].x, _mm256_add_ps(o.x, t.x), _mm256_add_ps(o.y, t.y), _mm256_add_ps(o.z, t.z));
   return true;
 }
 
-// Vertices [begin, end) of a 4-influence job with in-range joints and outputs that do not overlap
-// inputs, in blocks of 8; a block that leaves the fast case and the tail run per vertex.
-ANIMA_TARGET_AVX2 void skin_dq_range_avx2_x8(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+// --- The same on 16 vertices with AVX-512: two 8-vertex blends, then the structure-of-arrays part
+// in 512-bit registers (half the instructions of two 8-vertex passes).
+struct Vec3x16 {
+  __m512 x, y, z;
+};
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE __m512 join16(__m256 lo, __m256 hi) {
+  return _mm512_insertf32x8(_mm512_castps256_ps512(lo), hi, 1);
+}
+// The low half (a register rename). GCC 12's cast and unmasked rsqrt14 intrinsics start from an
+// "undefined" register and then warn that it may be used uninitialized.
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE __m256 lo8(__m512 v) {
+  __m256 lo;
+  std::memcpy(&lo, &v, sizeof lo);
+  return lo;
+}
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE Vec3x16 join16(const Vec3x8& lo, const Vec3x8& hi) {
+  return {join16(lo.x, hi.x), join16(lo.y, hi.y), join16(lo.z, hi.z)};
+}
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE Vec3x16 load3x16(const float* p) {
+  Vec3x8 lo, hi;
+  load3x8(p, lo.x, lo.y, lo.z);
+  load3x8(p + 24, hi.x, hi.y, hi.z);
+  return join16(lo, hi);
+}
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE void store3x16(float* p, const Vec3x16& v) {
+  store3x8(p, lo8(v.x), lo8(v.y), lo8(v.z));
+  store3x8(p + 24, _mm512_extractf32x8_ps(v.x, 1), _mm512_extractf32x8_ps(v.y, 1), _mm512_extractf32x8_ps(v.z, 1));
+}
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE Vec3x16 cross16(const Vec3x16& a, const Vec3x16& b) {
+  return {_mm512_fmsub_ps(a.y, b.z, _mm512_mul_ps(a.z, b.y)), _mm512_fmsub_ps(a.z, b.x, _mm512_mul_ps(a.x, b.z)),
+          _mm512_fmsub_ps(a.x, b.y, _mm512_mul_ps(a.y, b.x))};
+}
+// As rotate8: v + k q.xyz x (q.xyz x v + q.w v), k = 2 / |q|^2.
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE Vec3x16 rotate16(const Vec3x16& q, __m512 qw, const Vec3x16& v, __m512 k) {
+  const Vec3x16 c = cross16(q, v);
+  const Vec3x16 t{_mm512_fmadd_ps(qw, v.x, c.x), _mm512_fmadd_ps(qw, v.y, c.y), _mm512_fmadd_ps(qw, v.z, c.z)};
+  const Vec3x16 u = cross16(q, t);
+  return {_mm512_fmadd_ps(k, u.x, v.x), _mm512_fmadd_ps(k, u.y, v.y), _mm512_fmadd_ps(k, u.z, v.z)};
+}
+// 1 / sqrt(x): rsqrt14 + one Newton step.
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE __m512 rsqrt16(__m512 x) {
+  const __m512 e = _mm512_maskz_rsqrt14_ps(0xFFFF, x);  // maskz: see lo8
+  return _mm512_mul_ps(_mm512_mul_ps(_mm512_set1_ps(0.5f), e), _mm512_fnmadd_ps(_mm512_mul_ps(x, e), e, _mm512_set1_ps(3.0f)));
+}
+// As normalize3x8: v / |v|, or the fallback where the length is below kMinSkinnedLength2.
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE Vec3x16 normalize3x16(const Vec3x16& v, const Vec3x16& fallback) {
+  const __m512 len2 = _mm512_fmadd_ps(v.x, v.x, _mm512_fmadd_ps(v.y, v.y, _mm512_mul_ps(v.z, v.z)));
+  const __m512 inv = rsqrt16(len2);
+  const __mmask16 ok = _mm512_cmp_ps_mask(len2, _mm512_set1_ps(skin::kMinSkinnedLength2), _CMP_GE_OQ);
+  return {_mm512_mask_blend_ps(ok, fallback.x, _mm512_mul_ps(v.x, inv)), _mm512_mask_blend_ps(ok, fallback.y, _mm512_mul_ps(v.y, inv)),
+          _mm512_mask_blend_ps(ok, fallback.z, _mm512_mul_ps(v.z, inv))};
+}
+
+// Vertices v .. v + 15, as skin_dq_block8 (false: nothing written).
+ANIMA_TARGET_AVX512 ANIMA_ALWAYS_INLINE bool skin_dq_block16(const skin::DualQuatSkinningJob& job, std::size_t v, float scale,
+                                                           const float* pal, std::size_t stride) {
+  Vec3x16 r, d;
+  __m512 rw, dw;
+  {
+    Vec3x8 r0, d0, r1, d1;
+    __m256 rw0, dw0, rw1, dw1;
+    const bool ok0 = blend_dq8(job, v, pal, stride, r0, rw0, d0, dw0);
+    const bool ok1 = blend_dq8(job, v + 8, pal, stride, r1, rw1, d1, dw1);
+    if (!(ok0 && ok1)) return false;
+    r = join16(r0, r1);
+    d = join16(d0, d1);
+    rw = join16(rw0, rw1);
+    dw = join16(dw0, dw1);
+  }
+  const __m512 len2 = _mm512_fmadd_ps(r.x, r.x, _mm512_fmadd_ps(r.y, r.y, _mm512_fmadd_ps(r.z, r.z, _mm512_mul_ps(rw, rw))));
+  if (_mm512_cmp_ps_mask(len2, _mm512_set1_ps(skin::kMinSkinnedLength2), _CMP_GE_OQ) != 0xFFFF) return false;
+  const __m512 inv = rsqrt16(len2);
+  const __m512 k = _mm512_mul_ps(_mm512_add_ps(inv, inv), inv);
+  if (!job.out_normals.empty()) {
+    const Vec3x16 n = load3x16(&job.in_normals[v].x);
+    store3x16(&job.out_normals[v].x, normalize3x16(rotate16(r, rw, n, k), n));
+  }
+  if (!job.out_tangents.empty()) {
+    Vec3x8 tl, th;
+    __m256 twl, twh;
+    load4x8(&job.in_tangents[v].x, tl.x, tl.y, tl.z, twl);
+    load4x8(&job.in_tangents[v + 8].x, th.x, th.y, th.z, twh);
+    const Vec3x16 t = join16(tl, th);
+    const Vec3x16 o = normalize3x16(rotate16(r, rw, t, k), t);
+    store4x8(&job.out_tangents[v].x, lo8(o.x), lo8(o.y), lo8(o.z), twl);
+    store4x8(&job.out_tangents[v + 8].x, _mm512_extractf32x8_ps(o.x, 1), _mm512_extractf32x8_ps(o.y, 1), _mm512_extractf32x8_ps(o.z, 1), twh);
+  }
+  const Vec3x16 rd = cross16(r, d);
+  const Vec3x16 t{_mm512_mul_ps(k, _mm512_add_ps(_mm512_fmsub_ps(rw, d.x, _mm512_mul_ps(dw, r.x)), rd.x)),
+                  _mm512_mul_ps(k, _mm512_add_ps(_mm512_fmsub_ps(rw, d.y, _mm512_mul_ps(dw, r.y)), rd.y)),
+                  _mm512_mul_ps(k, _mm512_add_ps(_mm512_fmsub_ps(rw, d.z, _mm512_mul_ps(dw, r.z)), rd.z))};
+  Vec3x16 p = load3x16(&job.in_positions[v].x);
+  const __m512 s16 = _mm512_set1_ps(scale);
+  p = {_mm512_mul_ps(p.x, s16), _mm512_mul_ps(p.y, s16), _mm512_mul_ps(p.z, s16)};
+  const Vec3x16 o = rotate16(r, rw, p, k);
+  store3x16(&job.out_positions[v].x, {_mm512_add_ps(o.x, t.x), _mm512_add_ps(o.y, t.y), _mm512_add_ps(o.z, t.z)});
+  return true;
+}
+
+// Vertices [begin, end) of a 4-influence job with in-range joints, one uniform scale and outputs
+// that do not overlap inputs, in blocks of 8; a block that leaves the fast case and the tail run
+// per vertex.
+ANIMA_TARGET_AVX2 void skin_dq_range_avx2_x8(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end, float scale,
+                                             const float* pal, std::size_t stride) {
   std::size_t v = begin;
   for (; v + 8 <= end; v += 8)
-    if (!skin_dq_block8(job, v)) skin_dq_range_avx2<4>(job, v, v + 8, true);
+    if (!skin_dq_block8(job, v, scale, pal, stride)) skin_dq_range_avx2<4>(job, v, v + 8, true);
   if (v < end) skin_dq_range_avx2<4>(job, v, end, true);
 }
-ANIMA_TARGET_AVX512 void skin_dq_range_avx512_x8(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end) {
+ANIMA_TARGET_AVX512 void skin_dq_range_avx512_x8(const skin::DualQuatSkinningJob& job, std::size_t begin, std::size_t end, float scale,
+                                                 const float* pal, std::size_t stride) {
   std::size_t v = begin;
-  for (; v + 8 <= end; v += 8)
-    if (!skin_dq_block8(job, v)) skin_dq_range_avx2<4>(job, v, v + 8, true);
-  if (v < end) skin_dq_range_avx2<4>(job, v, end, true);
+  for (; v + 16 <= end; v += 16)
+    if (!skin_dq_block16(job, v, scale, pal, stride)) skin_dq_range_avx2_x8(job, v, v + 16, scale, pal, stride);
+  if (v < end) skin_dq_range_avx2_x8(job, v, end, scale, pal, stride);
 }
 #endif
 
@@ -671,6 +776,18 @@ bool uniform_scale_palette(std::span<const skin::DualQuatBone> palette) {
   return true;
 }
 
+// The uniform scale every bone shares, if they do up to rounding (a spread of 4e-6 relative, as
+// decomposing float matrices gives: the blended scale of any weights is then within 2e-6 of the
+// middle, inside the 1e-5 the SIMD paths promise), else nullopt.
+std::optional<float> common_uniform_scale(std::span<const skin::DualQuatBone> palette) {
+  if (palette.empty()) return std::nullopt;
+  float lo = palette[0].scale[0][0], hi = lo;
+  for (const skin::DualQuatBone& b : palette) lo = std::min(lo, b.scale[0][0]), hi = std::max(hi, b.scale[0][0]);
+  const float mid = 0.5f * (lo + hi);
+  if (!(hi - lo <= 4e-6f * std::abs(mid))) return std::nullopt;
+  return mid;
+}
+
 void skin_range(const skin::LinearSkinningJob& job, std::size_t begin, std::size_t end, SimdPath path, bool wide) {
 #if ANIMA_RUNTIME_HAS_AVX2
   if (has_avx2(path)) {
@@ -703,9 +820,19 @@ std::string strip_spaces(std::string_view s) {
 
 }  // namespace
 
-Status skin_linear(const skin::LinearSkinningJob& job, const SkinningOptions& options) {
-  ANIMA_CHECK(job.validate());
+Status skin_linear(const skin::LinearSkinningJob& job_in, const SkinningOptions& options) {
+  ANIMA_CHECK(job_in.validate());
   const SimdPath path = resolve(options.path);
+  skin::LinearSkinningJob job = job_in;
+  // The SIMD kernels load whole matrices (64 bytes): a palette that is not 64-byte aligned (a
+  // std::vector<mat4> is 16-byte aligned) splits most loads across cache lines, so it is copied
+  // to an aligned stack buffer first (up to 256 joints: 16 KB, about 1 ns per joint).
+  alignas(64) unsigned char aligned[kAlignedPaletteJoints * sizeof(mat4)];
+  if (has_avx2(path) && reinterpret_cast<std::uintptr_t>(job.palette.data()) % 64 != 0 &&
+      job.palette.size() <= kAlignedPaletteJoints) {
+    std::memcpy(aligned, job.palette.data(), job.palette.size_bytes());
+    job.palette = std::span<const mat4>(std::launder(reinterpret_cast<const mat4*>(aligned)), job.palette.size());
+  }
   const bool wide = wide_stores(job);
   const std::size_t n = job.in_positions.size();
   if (!options.parallel || n <= options.grain) {
@@ -723,10 +850,22 @@ Status skin_dual_quat(const skin::DualQuatSkinningJob& job, const SkinningOption
   const std::size_t n = job.in_positions.size();
   const bool fast = has_avx2(path) && uniform_scale_palette(job.palette);
   const bool wide = wide_stores(job);
+  const std::optional<float> scale = fast && wide && job.influences == 4 ? common_uniform_scale(job.palette) : std::nullopt;
+  // The block kernels read only the dual quaternions (32 bytes of each 68-byte bone): packed into
+  // an aligned stack buffer (up to 256 joints, 8 KB) no load splits a cache line.
+  alignas(64) float packed[kAlignedPaletteJoints * 8];
+  const float* dq = &job.palette[0].dq.real.x;
+  std::size_t dq_stride = sizeof(skin::DualQuatBone) / sizeof(float);
+  if (scale && job.palette.size() <= kAlignedPaletteJoints) {
+    for (std::size_t j = 0; j < job.palette.size(); ++j) std::memcpy(packed + 8 * j, &job.palette[j].dq, 8 * sizeof(float));
+    dq = packed;
+    dq_stride = 8;
+  }
   auto range = [&](std::size_t b, std::size_t e) {
 #if ANIMA_RUNTIME_HAS_AVX2
-    if (fast && job.influences == 4 && wide && joints_in_range(job.joints.subspan(b * 4, (e - b) * 4), job.palette.size()))
-      return path == SimdPath::kAvx512 ? skin_dq_range_avx512_x8(job, b, e) : skin_dq_range_avx2_x8(job, b, e);
+    if (scale && joints_in_range(job.joints.subspan(b * 4, (e - b) * 4), job.palette.size()))
+      return path == SimdPath::kAvx512 ? skin_dq_range_avx512_x8(job, b, e, *scale, dq, dq_stride)
+                                       : skin_dq_range_avx2_x8(job, b, e, *scale, dq, dq_stride);
     if (fast) return job.influences == 4 ? skin_dq_range_avx2<4>(job, b, e, wide) : skin_dq_range_avx2<0>(job, b, e, wide);
 #endif
     (void)sub_job(job, b, e).run();  // validated already: cannot fail
