@@ -3,6 +3,10 @@
 //                          target each iteration, the pose reset outside the timing)
 //   ik_aim/joints:N        a look-at spread over N joints (head; neck + head; chest, neck, head;
 //                          spine .. head)
+//   ik_foot                full foot placement of one character (two rays into a height field,
+//                          pelvis drop, two two-bone legs, ankle alignment) on a 20-degree ramp,
+//                          from a knees-bent stance (the pose copied back each iteration: 27
+//                          locals + 27 matrices, included)
 //   ik_chain/solver:S/joints:N/limits:L
 //                          CCD (0) or FABRIK (1) to 0.1 mm on a synthetic chain of N joints,
 //                          with (1) or without (0) joint limits (alternating hinges and
@@ -17,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "anima/ik/foot_placement.h"
 #include "anima/ik/ik.h"
 #include "anima/procedural/humanoid.h"
 
@@ -170,7 +175,45 @@ void ik_chain(benchmark::State& state) {
   state.SetLabel(std::string(fabrik ? "FABRIK" : "CCD") + ", " + std::to_string(n) + " joints" + (limited ? ", limits" : ""));
 }
 
+void ik_foot(benchmark::State& state) {
+  const Rig& r = humanoid();
+  // The stance: pelvis 6 cm down, knees bent forward, feet back on their rest positions.
+  std::vector<Transform> stance = r.rest_local;
+  std::vector<mat4> stance_model = r.rest_model;
+  ik::Pose sp{&r.skeleton, stance, stance_model, mat4(1.0f)};
+  ik::FootPlacementRequest req;
+  req.pelvis = r.skeleton.find("hips");
+  req.legs[0] = {r.skeleton.find("upper_leg_l"), r.skeleton.find("lower_leg_l"), r.skeleton.find("foot_l")};
+  req.legs[1] = {r.skeleton.find("upper_leg_r"), r.skeleton.find("lower_leg_r"), r.skeleton.find("foot_r")};
+  stance[std::size_t(req.pelvis)].translation.y -= 0.06f;
+  (void)skeleton::local_to_model(r.skeleton, stance, stance_model);
+  for (const ik::Leg& leg : req.legs) {
+    ik::TwoBoneRequest t;
+    t.root = leg.hip, t.mid = leg.knee, t.tip = leg.ankle;
+    t.target = vec3(r.rest_model[std::size_t(leg.ankle)][3]);
+    t.pole = vec3(stance_model[std::size_t(leg.knee)][3]) + vec3(0, 0, 1);
+    (void)ik::solve_two_bone(sp, t);
+  }
+  const std::size_t n = 41;
+  std::vector<float> heights(n * n);
+  for (std::size_t k = 0; k < n; ++k)
+    for (std::size_t i = 0; i < n; ++i) heights[k * n + i] = 0.364f * (-2.0f + 0.1f * float(i));  // tan 20 degrees
+  const ik::HeightfieldGround ramp = ik::HeightfieldGround::create(n, n, vec2(-2.0f), 0.1f, heights).value();
+  req.ground = &ramp;
+  std::vector<Transform> local = stance;
+  std::vector<mat4> model = stance_model;
+  ik::Pose pose{&r.skeleton, local, model, mat4(1.0f)};
+  for (auto _ : state) {
+    std::copy(stance.begin(), stance.end(), local.begin());
+    std::copy(stance_model.begin(), stance_model.end(), model.begin());
+    benchmark::DoNotOptimize(ik::place_feet(pose, req));
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel("procedural humanoid on a 20-degree ramp (height field)");
+}
+
 BENCHMARK(ik_two_bone);
+BENCHMARK(ik_foot);
 BENCHMARK(ik_aim)->ArgName("joints")->DenseRange(1, 4);
 BENCHMARK(ik_chain)->ArgNames({"solver", "joints", "limits"})->ArgsProduct({{0, 1}, {5, 10, 20}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
