@@ -34,7 +34,6 @@ Result<AimResult> solve_aim(Pose& pose, const AimRequest& r) {
   if (n == 0 || n > kMaxAimJoints)
     return make_error(std::string(kSolver) + ": the chain has " + std::to_string(n) + " joints (1.." +
                       std::to_string(kMaxAimJoints) + ")");
-  float share_total = 0.0f;
   for (std::size_t i = 0; i < n; ++i) {
     ANIMA_CHECK(detail::check_joint(pose, r.chain[i].joint, kSolver, "chain"));
     if (i > 0 && !detail::is_ancestor(*pose.skeleton, r.chain[i - 1].joint, r.chain[i].joint))
@@ -43,9 +42,7 @@ Result<AimResult> solve_aim(Pose& pose, const AimRequest& r) {
                         std::to_string(i) + " ('" + pose.skeleton->name(std::size_t(r.chain[i].joint)) + "')");
     if (!(r.chain[i].share >= 0.0f) || !std::isfinite(r.chain[i].share))
       return make_error(std::string(kSolver) + ": chain joint " + std::to_string(i) + " has a negative or non-finite share");
-    share_total += r.chain[i].share;
   }
-  (void)share_total;
   const float la = glm::length(r.aim_axis), lu = glm::length(r.up_axis);
   if (!(la > 0.0f) || !(lu > 0.0f) || !std::isfinite(la) || !std::isfinite(lu) ||
       glm::length(glm::cross(r.aim_axis / la, r.up_axis / lu)) < 1e-3f)

@@ -27,6 +27,29 @@ struct ChainState {
   std::span<const JointLimit> limits;
 
   vec3 effector() const { return pos[n - 1] + rot[n - 1] * offset; }
+
+  // Whether every bone (and the tip offset) lies on one line: then a target on that line gives
+  // every joint a zero turn, and both solvers would stall.
+  bool collinear() const {
+    const vec3 line = effector() - pos[0];
+    const float ll = glm::length(line);
+    if (!(ll > 0.0f)) return false;
+    for (std::size_t i = 0; i + 1 < n; ++i) {
+      const vec3 bone = pos[i + 1] - pos[i];
+      const float lb = glm::length(bone);
+      if (lb > 0.0f && glm::length(glm::cross(bone / lb, line / ll)) > 1e-4f) return false;
+    }
+    return true;
+  }
+  // Curls the chain a little (each joint 0.1 rad about one axis across the line) so that the
+  // solvers have a bend to work with.
+  void bend() {
+    const vec3 line = glm::normalize(effector() - pos[0]);
+    vec3 axis = glm::cross(line, parent_rot * vec3(1.0f, 0.0f, 0.0f));
+    if (glm::dot(axis, axis) < 1e-6f) axis = glm::cross(line, parent_rot * vec3(0.0f, 0.0f, 1.0f));
+    const quat q = glm::angleAxis(0.1f, glm::normalize(axis));
+    for (std::size_t i = 0; i + 1 < n; ++i) turn(i, q);
+  }
   const quat& parent_of(std::size_t i) const { return i == 0 ? parent_rot : rot[i - 1]; }
 
   // Turns joint i by the model-space rotation q about its origin, within its limit; carries the
@@ -114,6 +137,11 @@ bool straighten_if_unreachable(ChainState& st, const vec3& target, float toleran
   return true;
 }
 
+// A straight chain and a reachable target off its tip: bend it first (see ChainState::bend).
+void unbend_collinear(ChainState& st, const ChainRequest& r) {
+  if (glm::length(st.effector() - r.target) > r.tolerance && st.collinear()) st.bend();
+}
+
 // One CCD sweep, tip to root: each of the joints [0, top) turns the effector toward the target.
 void ccd_sweep(ChainState& st, const vec3& target, std::size_t top) {
   for (std::size_t i = top; i-- > 0;) {
@@ -141,6 +169,7 @@ Result<ChainResult> solve_ccd(Pose& pose, const ChainRequest& r) {
   ANIMA_CHECK(load_chain(pose, r, "CCD IK", st));
   if (!(r.weight > 0.0f)) return finish(pose, r, st, 0);
   if (straighten_if_unreachable(st, r.target, r.tolerance)) return finish(pose, r, st, 1);
+  unbend_collinear(st, r);
   // The tip joint turns too when it carries an offset effector.
   const std::size_t top = glm::dot(st.offset, st.offset) > 0.0f ? st.n : st.n - 1;
   int it = 0;
@@ -156,6 +185,7 @@ Result<ChainResult> solve_fabrik(Pose& pose, const ChainRequest& r) {
   ANIMA_CHECK(load_chain(pose, r, "FABRIK IK", st));
   if (!(r.weight > 0.0f)) return finish(pose, r, st, 0);
   if (straighten_if_unreachable(st, r.target, r.tolerance)) return finish(pose, r, st, 1);
+  unbend_collinear(st, r);
   // Points: the chain joints, plus the effector when the tip carries an offset.
   const bool has_offset = glm::dot(st.offset, st.offset) > 0.0f;
   const std::size_t m = st.n + (has_offset ? 1 : 0);

@@ -18,6 +18,11 @@ quat parent_rotation(const Pose& pose, int joint);
 // Turns the joint by the model-space rotation `delta` about its own origin: changes its local
 // rotation only (the model transforms are updated by update_path / update_subtree).
 void rotate_joint(Pose& pose, int joint, const quat& delta);
+// The same with the parent's model rotation known.
+inline void rotate_joint(Pose& pose, int joint, const quat& delta, const quat& parent) {
+  Transform& l = pose.local[static_cast<std::size_t>(joint)];
+  l.rotation = glm::normalize(glm::conjugate(parent) * delta * parent * l.rotation);
+}
 // Recomputes the model transforms on the path from `from` down to its descendant `to`.
 void update_path(Pose& pose, int from, int to);
 

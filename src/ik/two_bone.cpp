@@ -52,10 +52,17 @@ Result<TwoBoneResult> solve_two_bone(Pose& pose, const TwoBoneRequest& r) {
   const float s1 = l1 * stretch, s2 = l2 * stretch;
   d = std::clamp(std::min(d * stretch, dt), std::abs(s1 - s2) * (1.0f + 1e-6f), s1 + s2);
 
-  // 1. The mid joint: interior angle from the law of cosines, about the hinge.
-  const float cos_target = std::clamp((s1 * s1 + s2 * s2 - d * d) / (2.0f * s1 * s2), -1.0f, 1.0f);
-  const float interior_target = std::acos(cos_target);
-  const float interior_now = std::acos(std::clamp(glm::dot(-ab, bc) / (l1 * l2), -1.0f, 1.0f));
+  // 1. The mid joint: interior angle from the law of cosines, about the hinge. The rotation by
+  // (interior now - interior wanted) comes from the two cosines alone (no trigonometry).
+  const float cos_want = std::clamp((s1 * s1 + s2 * s2 - d * d) / (2.0f * s1 * s2), -1.0f, 1.0f);
+  const float cos_now = std::clamp(glm::dot(-ab, bc) / (l1 * l2), -1.0f, 1.0f);
+  // Sines from areas, not from 1 - cos^2 (which loses half the digits near a straight limb):
+  // |ab x bc| now, Heron's formula for the wanted triangle.
+  const float heron = (s1 + s2 + d) * (s2 - s1 + d) * (s1 - s2 + d) * (s1 + s2 - d);
+  const float sin_want = std::clamp(std::sqrt(std::max(0.0f, heron)) / (2.0f * s1 * s2), 0.0f, 1.0f);
+  const float sin_now = std::min(1.0f, glm::length(glm::cross(ab, bc)) / (l1 * l2));
+  const float cos_turn = std::clamp(cos_now * cos_want + sin_now * sin_want, -1.0f, 1.0f);  // cos(now - want)
+  const float sin_turn = sin_now * cos_want - cos_now * sin_want;                           // sin(now - want)
   const vec3 bend = glm::cross(ab, bc);  // positive rotations about it bend the limb further
   vec3 axis;
   if (glm::dot(r.mid_axis, r.mid_axis) > 0.0f) {
@@ -70,7 +77,10 @@ Result<TwoBoneResult> solve_two_bone(Pose& pose, const TwoBoneRequest& r) {
     if (glm::dot(knee, knee) < 1e-12f) knee = glm::cross(u, std::abs(u.x) < 0.9f ? vec3(1, 0, 0) : vec3(0, 1, 0));
     axis = glm::normalize(glm::cross(knee, u));
   }
-  const quat q_mid = glm::angleAxis(interior_now - interior_target, axis);
+  // (cos t/2, sin t/2) is proportional to (1 + cos t, sin t), or to (sin t, 1 - cos t) near a
+  // half turn: exact for small and large turns alike.
+  const float qw = cos_turn >= 0.0f ? 1.0f + cos_turn : sin_turn, qs = cos_turn >= 0.0f ? sin_turn : 1.0f - cos_turn;
+  const quat q_mid = glm::normalize(quat(qw, axis.x * qs, axis.y * qs, axis.z * qs));
 
   // 2. The root: the (stretched) tip onto the line to the target.
   const vec3 b1 = a + ab * stretch;
@@ -78,21 +88,33 @@ Result<TwoBoneResult> solve_two_bone(Pose& pose, const TwoBoneRequest& r) {
   const vec3 u = at / dt;
   const quat q_aim = rotation_between(glm::normalize(c1 - a), u);
 
-  // 3. Twist about the root-target line so that the mid joint lies toward the pole.
+  // 3. Twist about the root-target line so that the mid joint lies toward the pole: the shortest
+  // rotation between the two projections (both orthogonal to the line, so it turns about it).
   quat q_root = q_aim;
   const vec3 b2 = q_aim * (b1 - a);
   const vec3 from = b2 - u * glm::dot(b2, u), to = (r.pole - a) - u * glm::dot(r.pole - a, u);
-  if (glm::dot(from, from) > 1e-12f * s1 * s1 && glm::dot(to, to) > 1e-12f) {
-    const float angle = std::atan2(glm::dot(glm::cross(from, to), u), glm::dot(from, to));
-    q_root = glm::angleAxis(angle, u) * q_aim;
+  const float lf = glm::length(from), lt = glm::length(to);
+  if (lf > 1e-6f * s1 && lt > 1e-6f) {
+    const vec3 f = from / lf, t = to / lt;
+    const quat twist = glm::dot(f, t) < -0.99999f ? quat(0.0f, u.x, u.y, u.z) : rotation_between(f, t);
+    q_root = twist * q_aim;
   }
 
   // Apply (weighted): stretch the bones below the root, bend the mid joint, turn the root.
   const float applied_stretch = 1.0f + (stretch - 1.0f) * weight;
   if (applied_stretch != 1.0f)
     for (int j = r.tip; j != r.root; j = sk.parent(std::size_t(j))) pose.local[std::size_t(j)].translation *= applied_stretch;
-  detail::rotate_joint(pose, r.mid, detail::scaled_rotation(q_mid, weight));
-  detail::rotate_joint(pose, r.root, detail::scaled_rotation(q_root, weight));
+  // The parents' model rotations, with one matrix decomposition: the root's model rotation is
+  // its parent's times its local rotation (uniform scales).
+  const quat root_model = rotation_of(pose.model[std::size_t(r.root)]);
+  const Transform& root_local = pose.local[std::size_t(r.root)];
+  const bool uniform = root_local.scale.x == root_local.scale.y && root_local.scale.y == root_local.scale.z && root_local.scale.x > 0.0f;
+  const quat root_parent = uniform ? glm::normalize(root_model * glm::conjugate(glm::normalize(root_local.rotation)))
+                                   : detail::parent_rotation(pose, r.root);
+  const int mid_parent = sk.parent(std::size_t(r.mid));
+  detail::rotate_joint(pose, r.mid, detail::scaled_rotation(q_mid, weight),
+                       mid_parent == r.root ? root_model : detail::parent_rotation(pose, r.mid));
+  detail::rotate_joint(pose, r.root, detail::scaled_rotation(q_root, weight), root_parent);
   update_subtree(pose, r.root);
 
   out.stretch = applied_stretch;

@@ -550,6 +550,24 @@ TEST(Chains, TipOffsetAndCentimetreScaleAndHumanoidSpine) {
   }
 }
 
+TEST(Chains, AStraightChainWithTheTargetOnItsLineStillBends) {
+  // The rest leg is straight: a target 10 cm above the foot, on the leg's line, gives every joint
+  // a zero turn unless the solver first bends the chain.
+  const Skeleton& s = humanoid();
+  const std::vector<int> leg{joint(s, "upper_leg_r"), joint(s, "lower_leg_r"), joint(s, "foot_r")};
+  for (const SolverCase& solver : kSolvers) {
+    TestPose p(s);
+    ik::ChainRequest r;
+    r.joints = leg;
+    r.target = p.pos(leg[2]) + vec3(0.0f, 0.1f, 0.0f);
+    ik::Pose v = p.view();
+    auto res = solver.solve(v, r);
+    ASSERT_TRUE(res.has_value());
+    EXPECT_TRUE(res->reached) << solver.name << ": " << res->distance << " m left after " << res->iterations << " iterations";
+    EXPECT_LE(glm::length(p.pos(leg[2]) - r.target), 1e-4f) << solver.name;
+  }
+}
+
 TEST(Chains, BadRequestsAreErrors) {
   const Skeleton s = make_chain(4, 1u);
   TestPose p(s);

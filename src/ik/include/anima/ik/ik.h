@@ -130,7 +130,9 @@ struct ChainRequest {
   vec3 target{0.0f};
   vec3 tip_offset{0.0f};  // end effector in the tip joint's local frame (zero: the tip itself)
   std::span<const JointLimit> limits;  // empty, or one per chain joint
-  int max_iterations = 32;
+  // CCD needs 50-600 iterations for 0.1 mm on nearly stretched long chains; warm-started from
+  // the last frame far fewer (see docs/IK.md).
+  int max_iterations = 64;
   float tolerance = 1e-4f;  // model units
   float weight = 1.0f;
 };
