@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "anima/ik/ik.h"
 #include "anima/io/io.h"
 #include "anima/io/png.h"
 #include "anima/mixer/controller.h"
@@ -27,6 +28,7 @@
 #include "anima/render/debug_draw.h"
 #include "anima/render/image.h"
 #include "anima/render/renderer.h"
+#include "anima/viewer/ik_tools.h"
 
 namespace anima::viewer {
 namespace {
@@ -121,6 +123,13 @@ struct Scene {
   // met while drawing them (then they are switched off, the viewer goes on).
   std::optional<render::DebugScene> debug;
   std::string debug_error;
+  // IK requests of the IK panel, run in order on every frame's pose; the pose before them (new
+  // targets start at the animated effector); their gizmos' lines (reused every frame); the last
+  // add's error, and the gizmo drawing's first error (then gizmos are off).
+  std::vector<IkRequest> ik;
+  std::vector<mat4> model_animated;
+  render::LineList gizmo_lines;
+  std::string ik_message, gizmo_error;
 };
 
 Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const std::filesystem::path& path,
@@ -139,6 +148,7 @@ Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const st
   const Skeleton& sk = s->asset.skeleton;
   s->local.assign(sk.rest_pose().begin(), sk.rest_pose().end());
   s->model.resize(sk.joint_count());
+  s->model_animated.resize(sk.joint_count());
   s->children.assign(sk.joint_count(), {});
   for (std::size_t j = 0; j < sk.joint_count(); ++j)
     if (sk.parents()[j] >= 0) s->children[static_cast<std::size_t>(sk.parents()[j])].push_back(static_cast<int>(j));
@@ -166,12 +176,20 @@ Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const st
   return s;
 }
 
-// The pose at the controller's current time into scene.model and the renderer.
+// The pose at the controller's current time, corrected by the IK requests, into scene.model and
+// the renderer.
 Status pose_scene(Scene& s) {
   const Skeleton& sk = s.asset.skeleton;
   if (sk.joint_count() == 0) return ok();
+  // Fresh locals every frame (the rest pose without clips): IK must not build on last frame's.
   if (s.controller && s.controller->track_count() > 0) ANIMA_CHECK(s.controller->evaluate(s.local));
+  else std::copy(sk.rest_pose().begin(), sk.rest_pose().end(), s.local.begin());
   ANIMA_CHECK(skeleton::local_to_model(sk, s.local, s.model));
+  std::copy(s.model.begin(), s.model.end(), s.model_animated.begin());
+  if (!s.ik.empty()) {
+    ik::Pose pose{&sk, s.local, s.model, mat4(1.0f)};
+    apply_ik_requests(s.ik, pose);  // a refused request keeps its error for the panel
+  }
   return s.renderer->set_pose(s.model);
 }
 
@@ -264,6 +282,222 @@ void skeleton_tree(Scene& s, int j) {
   }
 }
 
+// ---- IK panel ----
+
+constexpr float kTargetOffset = 0.03f;  // new targets: this share of the scene's size off the effector
+constexpr float kAimDistance = 0.3f;    // look-at targets: this share of the scene's size ahead
+const ImVec4 kErrorColor(1.0f, 0.4f, 0.35f, 1.0f);
+
+// A new request of `kind` on the selected joint (or the limb / head found by name), its target at
+// the effector as animated (before IK).
+Result<IkRequest> new_ik_request(const Scene& s, IkKind kind) {
+  const Skeleton& sk = s.asset.skeleton;
+  const float scale = s.renderer->scene_size();
+  switch (kind) {
+    case IkKind::kTwoBone: {
+      ANIMA_TRY(const auto limb, default_limb(sk, s.selected_joint));
+      return make_two_bone_request(sk, s.model_animated, limb[0], limb[1], limb[2], kTargetOffset * scale);
+    }
+    case IkKind::kAim: {
+      const int joint = default_aim_joint(sk, s.selected_joint);
+      if (joint < 0) return make_error("select the joint that looks (no joint is named like a head)");
+      return make_aim_request(sk, s.model_animated, joint, 2, AimAxis::kPosZ, kAimDistance * scale);
+    }
+    case IkKind::kCcd:
+    case IkKind::kFabrik: {
+      int tip = s.selected_joint;
+      if (tip < 0) {
+        ANIMA_TRY(const auto limb, default_limb(sk, -1));
+        tip = limb[2];
+      }
+      const int root = ancestor_of(sk, tip, 2);
+      if (root == tip)
+        return make_error("'" + sk.name(static_cast<std::size_t>(tip)) +
+                          "' has no parent: select the chain's tip joint");
+      ANIMA_TRY(IkRequest r, make_chain_request(kind, sk, s.model_animated, root, tip, kTargetOffset * scale));
+      r.tolerance = 5e-5f * scale;  // 0.09 mm on a 1.8 m figure, as much on a centimetre rig
+      return r;
+    }
+  }
+  return make_error("unknown IK kind");
+}
+
+// The request's target (and pole) back at its effector as animated, plus the usual offset.
+void reset_ik_points(const Scene& s, IkRequest& r) {
+  const Skeleton& sk = s.asset.skeleton;
+  const float scale = s.renderer->scene_size();
+  Result<IkRequest> fresh = make_error("");
+  if (r.kind == IkKind::kTwoBone)
+    fresh = make_two_bone_request(sk, s.model_animated, r.joints[0], r.joints[1], r.joints[2], kTargetOffset * scale);
+  else if (r.kind == IkKind::kAim)
+    fresh = make_aim_request(sk, s.model_animated, r.effector(), static_cast<int>(r.joint_count) - 1, r.aim_axis,
+                             kAimDistance * scale);
+  else
+    fresh = make_chain_request(r.kind, sk, s.model_animated, r.joints[0], r.effector(), kTargetOffset * scale);
+  if (fresh) {
+    r.target = fresh->target;
+    r.pole = fresh->pole;
+  }
+}
+
+// A combo of every joint's name; true when the choice changed.
+bool joint_combo(const char* label, const Skeleton& sk, int& joint) {
+  const bool valid = joint >= 0 && static_cast<std::size_t>(joint) < sk.joint_count();
+  bool changed = false;
+  if (ImGui::BeginCombo(label, valid ? sk.name(static_cast<std::size_t>(joint)).c_str() : "(none)")) {
+    for (std::size_t j = 0; j < sk.joint_count(); ++j) {
+      const bool current = static_cast<int>(j) == joint;
+      if (ImGui::Selectable(sk.name(j).c_str(), current) && !current) {
+        joint = static_cast<int>(j);
+        changed = true;
+      }
+      if (current) ImGui::SetItemDefaultFocus();
+    }
+    ImGui::EndCombo();
+  }
+  return changed;
+}
+
+// A combo of tip's ancestors, nearest first (a chain's root); true when the choice changed.
+bool ancestor_combo(const char* label, const Skeleton& sk, int tip, int& root) {
+  bool changed = false;
+  const bool valid = root >= 0 && static_cast<std::size_t>(root) < sk.joint_count();
+  if (ImGui::BeginCombo(label, valid ? sk.name(static_cast<std::size_t>(root)).c_str() : "(none)")) {
+    for (int j = sk.parent(static_cast<std::size_t>(tip)); j >= 0; j = sk.parent(static_cast<std::size_t>(j))) {
+      if (ImGui::Selectable(sk.name(static_cast<std::size_t>(j)).c_str(), j == root) && j != root) {
+        root = j;
+        changed = true;
+      }
+    }
+    ImGui::EndCombo();
+  }
+  return changed;
+}
+
+// One request's widgets and stats. Any edit clears the request's error (so a refused request is
+// tried again); an edit that makes a bad chain shows why instead.
+void ik_request_widgets(Scene& s, IkRequest& r, int index, bool& remove) {
+  const Skeleton& sk = s.asset.skeleton;
+  const float speed = 0.002f * s.renderer->scene_size();
+  bool edited = false;
+  std::string chain_error;
+  auto edit_chain = [&](Status st) {
+    edited = true;
+    if (!st) chain_error = st.error().message();
+  };
+  edited |= ImGui::Checkbox("##enabled", &r.enabled);
+  ImGui::SameLine();
+  const int effector = r.effector();
+  ImGui::Text("%d. %s: %s", index + 1, to_string(r.kind),
+              effector >= 0 ? sk.name(static_cast<std::size_t>(effector)).c_str() : "?");
+  ImGui::SameLine();
+  if (ImGui::SmallButton("remove")) remove = true;
+  edited |= ImGui::SliderFloat("weight", &r.weight, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  switch (r.kind) {
+    case IkKind::kTwoBone:
+      edited |= joint_combo("root", sk, r.joints[0]);
+      edited |= joint_combo("mid", sk, r.joints[1]);
+      edited |= joint_combo("tip", sk, r.joints[2]);
+      edited |= ImGui::SliderFloat("soften", &r.soften, 0.0f, 0.2f, "%.3f", ImGuiSliderFlags_AlwaysClamp);
+      edited |= ImGui::SliderFloat("max stretch", &r.max_stretch, 1.0f, 1.5f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+      edited |= ImGui::DragFloat3("pole", &r.pole.x, speed);
+      break;
+    case IkKind::kAim: {
+      int joint = effector, ancestors = static_cast<int>(r.joint_count) - 1;
+      bool changed = joint_combo("joint", sk, joint);
+      changed |= ImGui::SliderInt("ancestors", &ancestors, 0, 3, "%d", ImGuiSliderFlags_AlwaysClamp);
+      if (changed) edit_chain(set_aim_chain(r, sk, joint, ancestors));
+      auto axis_name = [](void*, int i, const char** out) {
+        *out = to_string(static_cast<AimAxis>(i));
+        return true;
+      };
+      int axis = static_cast<int>(r.aim_axis);
+      if (ImGui::Combo("aim axis", &axis, axis_name, nullptr, kAimAxisCount)) {
+        r.aim_axis = static_cast<AimAxis>(axis);
+        edited = true;
+      }
+      edited |= ImGui::SliderFloat("limit", &r.aim_limit_deg, 0.0f, 180.0f, "%.0f deg", ImGuiSliderFlags_AlwaysClamp);
+      break;
+    }
+    case IkKind::kCcd:
+    case IkKind::kFabrik: {
+      int tip = effector, root = r.joints[0];
+      bool changed = joint_combo("tip", sk, tip);
+      if (changed) {
+        // Keep the chain root while it is still above the new tip.
+        bool above = false;
+        for (int j = sk.parent(static_cast<std::size_t>(tip)); j >= 0 && !above;
+             j = sk.parent(static_cast<std::size_t>(j)))
+          above = j == root;
+        if (!above) root = ancestor_of(sk, tip, 2);
+      }
+      changed |= ancestor_combo("chain root", sk, tip, root);
+      if (changed) edit_chain(set_chain(r, sk, root, tip));
+      edited |= ImGui::SliderInt("iterations", &r.max_iterations, 1, 256, "%d", ImGuiSliderFlags_AlwaysClamp);
+      break;
+    }
+  }
+  edited |= ImGui::DragFloat3("target", &r.target.x, speed);
+  if (ImGui::SmallButton("reset target")) {
+    reset_ik_points(s, r);
+    edited = true;
+  }
+  if (edited) r.error = chain_error;
+  if (!r.error.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+    ImGui::TextWrapped("%s", r.error.c_str());
+    ImGui::PopStyleColor();
+  } else if (!r.stats.ran) {
+    ImGui::TextDisabled("off");
+  } else if (r.kind == IkKind::kAim) {
+    const char* verdict = r.stats.clamped ? "clamped" : r.stats.reached ? "on target" : "off target";
+    ImGui::Text("%s, yaw %.1f, pitch %.1f deg, error %.3f deg", verdict, static_cast<double>(glm::degrees(r.stats.yaw)),
+                static_cast<double>(glm::degrees(r.stats.pitch)), static_cast<double>(glm::degrees(r.stats.angle_error)));
+  } else if (r.kind == IkKind::kTwoBone) {
+    ImGui::Text("%s, distance %.4f, stretch %.3f", r.stats.reached ? "reached" : "not reached",
+                static_cast<double>(r.stats.distance), static_cast<double>(r.stats.stretch));
+  } else {
+    ImGui::Text("%s, distance %.4f, %d iterations", r.stats.reached ? "reached" : "not reached",
+                static_cast<double>(r.stats.distance), r.stats.iterations);
+  }
+}
+
+void ik_panel(Scene& s) {
+  static constexpr IkKind kKinds[] = {IkKind::kTwoBone, IkKind::kAim, IkKind::kCcd, IkKind::kFabrik};
+  ImGui::TextWrapped("Add on the selected joint (or a leg / the head found by name):");
+  for (IkKind kind : kKinds) {
+    if (kind != IkKind::kTwoBone) ImGui::SameLine();
+    if (ImGui::SmallButton(to_string(kind))) {
+      if (auto r = new_ik_request(s, kind)) {
+        s.ik.push_back(std::move(r).value());
+        s.ik_message.clear();
+      } else {
+        s.ik_message = r.error().message();
+      }
+    }
+  }
+  if (!s.ik_message.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, kErrorColor);
+    ImGui::TextWrapped("%s", s.ik_message.c_str());
+    ImGui::PopStyleColor();
+  }
+  if (!s.ik.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("Drag a target (yellow) or pole (blue) in the view; Shift + drag up / down: farther / nearer.");
+    ImGui::PopStyleColor();
+  }
+  int remove = -1;
+  for (std::size_t i = 0; i < s.ik.size(); ++i) {
+    ImGui::PushID(static_cast<int>(i));
+    ImGui::Separator();
+    bool gone = false;
+    ik_request_widgets(s, s.ik[i], static_cast<int>(i), gone);
+    if (gone) remove = static_cast<int>(i);
+    ImGui::PopID();
+  }
+  if (remove >= 0) s.ik.erase(s.ik.begin() + remove);
+}
+
 void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(340, ImGui::GetIO().DisplaySize.y - 16), ImGuiCond_FirstUseEver);
@@ -332,6 +566,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
         ImGui::Text("model position (%.3f, %.3f, %.3f)", p.x, p.y, p.z);
       }
     }
+    if (joints > 0 && ImGui::CollapsingHeader("IK", s->ik.empty() ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) ik_panel(*s);
     if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
       if (ImGui::Checkbox("skeleton", &ui.skeleton)) s->renderer->set_skeleton_visible(ui.skeleton);
       ImGui::SameLine();
@@ -414,6 +649,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
 
 std::vector<std::string>* g_dropped = nullptr;  // the drop callback's target (one window)
 constexpr int kPanelColumn = 356;                // pixels left of the 3D view (the panel)
+constexpr float kGizmoPickPx = 10.0f;            // a press this near a gizmo grabs it
 
 }  // namespace
 
@@ -454,6 +690,7 @@ Status run_viewer(const ViewerOptions& options) {
   Orbit orbit;
   std::unique_ptr<Scene> scene;
   bool needs_frame = false;
+  GizmoHandle gizmo_grab, gizmo_hover;  // the IK gizmo held by the left button, the one under the mouse
   // A new scene takes the display settings; a skeleton-only file shows its skeleton.
   auto adopt = [&](std::unique_ptr<Scene> s) {
     scene = std::move(s);
@@ -469,6 +706,7 @@ Status run_viewer(const ViewerOptions& options) {
       if (auto st = s->debug->draw_depth_tested(*debug_draw, view_projection); !st) s->debug_error = st.error().message();
     });
     needs_frame = true;
+    gizmo_grab = gizmo_hover = {};
   };
   if (!options.file.empty()) {
     ANIMA_TRY(std::unique_ptr<Scene> first, load_scene(*window, options.file, ui.log));
@@ -481,6 +719,13 @@ Status run_viewer(const ViewerOptions& options) {
     }
   } else if (!options.selected_joint.empty()) {
     return make_error("a selected joint needs a file");
+  }
+  if (options.ik_demo) {
+    if (!scene) return make_error("the IK demo needs a file");
+    ANIMA_CHECK(pose_scene(*scene));  // the animated pose the request's target starts from
+    auto r = new_ik_request(*scene, IkKind::kTwoBone);
+    if (!r) return make_error("IK demo: " + r.error().message(), {}, options.file.string());
+    scene->ik.push_back(std::move(r).value());
   }
   int frame = 0;
   auto last = Clock::now();
@@ -502,6 +747,7 @@ Status run_viewer(const ViewerOptions& options) {
     // The 3D view sits right of the panel column, so the model is framed where it can be seen.
     const int view_x = std::min(kPanelColumn, fb_w / 2), view_w = fb_w - view_x;
     const float aspect = static_cast<float>(view_w) / static_cast<float>(fb_h);
+    const ViewRect view_rect{static_cast<float>(view_x), 0.0f, static_cast<float>(view_w), static_cast<float>(fb_h)};
 
     const auto now = Clock::now();
     const float dt = std::min(std::chrono::duration<float>(now - last).count(), 0.1f);
@@ -525,6 +771,28 @@ Status run_viewer(const ViewerOptions& options) {
         }
         ui.step = false;
       }
+      // IK gizmos, before the pose so a drag shows this frame: a left press within 10 px of a
+      // target or pole grabs it (the camera then stays); the mouse drags it in the plane facing
+      // the camera, with Shift up / down moves it away / nearer along the eye's ray.
+      {
+        const render::Camera camera = orbit.camera();
+        const vec2 mouse(io.MousePos.x * io.DisplayFramebufferScale.x, io.MousePos.y * io.DisplayFramebufferScale.y);
+        gizmo_hover = {};
+        if (!gizmo_grab.valid() && !io.WantCaptureMouse) {
+          gizmo_hover = pick_gizmo(scene->ik, camera, view_rect, mouse, kGizmoPickPx);
+          if (ImGui::IsMouseClicked(0)) gizmo_grab = gizmo_hover;
+        }
+        if (gizmo_grab.valid() && static_cast<std::size_t>(gizmo_grab.request) >= scene->ik.size()) gizmo_grab = {};
+        if (gizmo_grab.valid() && io.MouseDown[0]) {
+          const vec2 delta(io.MouseDelta.x * io.DisplayFramebufferScale.x,
+                           io.MouseDelta.y * io.DisplayFramebufferScale.y);
+          if (delta != vec2(0.0f)) {
+            vec3& p = gizmo_point(scene->ik, gizmo_grab);
+            p = io.KeyShift ? drag_along_view(camera, view_rect, p, delta.y)
+                            : drag_in_view_plane(camera, view_rect, p, delta);
+          }
+        }
+      }
       ANIMA_CHECK(pose_scene(*scene));
       ui.update_ms = ms_since(t0);
       if (needs_frame) {
@@ -533,7 +801,7 @@ Status run_viewer(const ViewerOptions& options) {
       }
       // Camera: left drag orbits, right / middle drag pans, the wheel zooms, F frames.
       if (!io.WantCaptureMouse) {
-        if (io.MouseDown[0]) {
+        if (io.MouseDown[0] && !gizmo_grab.valid()) {
           orbit.yaw -= io.MouseDelta.x * 0.01f;
           orbit.pitch = std::clamp(orbit.pitch + io.MouseDelta.y * 0.01f, -1.5f, 1.5f);
         }
@@ -547,8 +815,10 @@ Status run_viewer(const ViewerOptions& options) {
         }
         if (io.MouseWheel != 0.0f) orbit.distance *= std::pow(0.9f, io.MouseWheel);
       }
-      // A click (no drag) in the 3D view selects the joint nearest the pointer, within 12 pixels.
-      if (!io.WantCaptureMouse && ImGui::IsMouseReleased(0) && io.MouseDragMaxDistanceSqr[0] < 16.0f) {
+      // A click (no drag) in the 3D view selects the joint nearest the pointer, within 12 pixels
+      // (not when it grabbed a gizmo).
+      if (!io.WantCaptureMouse && !gizmo_grab.valid() && ImGui::IsMouseReleased(0) &&
+          io.MouseDragMaxDistanceSqr[0] < 16.0f) {
         const vec2 at(io.MousePos.x * io.DisplayFramebufferScale.x, io.MousePos.y * io.DisplayFramebufferScale.y);
         const int j = pick_joint(*scene, orbit.camera().view_projection(aspect), at, view_x, view_w, fb_h, 12.0f);
         if (j >= 0) {
@@ -559,6 +829,7 @@ Status run_viewer(const ViewerOptions& options) {
       if (!io.WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_F)) {
         if (auto b = render::posed_bounds(scene->asset, scene->model)) orbit.frame(*b, aspect);
       }
+      if (!io.MouseDown[0]) gizmo_grab = {};  // released: after the click test above
     }
     if (ImGui::IsKeyPressed(GLFW_KEY_F12)) ui.screenshot = true;
     panels(scene.get(), ui, *window, orbit, aspect);
@@ -592,6 +863,23 @@ Status run_viewer(const ViewerOptions& options) {
         glDisable(GL_SCISSOR_TEST);
         if (auto st = scene->debug->draw_on_top(*debug_draw, orbit.camera().view_projection(aspect)); !st)
           scene->debug_error = st.error().message();
+      }
+      // IK gizmos on top of everything, the grabbed (or else the hovered) one white.
+      if (!scene->ik.empty() && scene->gizmo_error.empty()) {
+        const render::Camera camera = orbit.camera();
+        scene->gizmo_lines.clear();
+        add_gizmo_lines(scene->gizmo_lines, scene->ik, scene->model, camera, view_rect,
+                        gizmo_grab.valid() ? gizmo_grab : gizmo_hover);
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(view_x, 0, view_w, fb_h);
+        glDisable(GL_SCISSOR_TEST);
+        render::LineStyle style;
+        style.on_top = true;
+        style.width_px = 2.0f;
+        if (auto st = debug_draw->draw(scene->gizmo_lines, camera.view_projection(aspect), style); !st) {
+          scene->gizmo_error = st.error().message();
+          ui.log.push_back("IK gizmos: " + scene->gizmo_error);
+        }
       }
       ui.render_ms = ms_since(t0);
     }

@@ -1,6 +1,6 @@
 // The viewer opens a window (under Xvfb), loads CesiumMan, renders a few frames and writes a
 // screenshot that shows the model in the 3D view and the UI panel beside it; with debug layers
-// and a selected joint, their colours show in the 3D view.
+// and a selected joint, their colours show in the 3D view, and with the IK demo, the gizmos.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -133,6 +133,56 @@ TEST(Viewer, DebugLayersAndTheSelectedJointShowInTheView) {
   st = viewer::run_viewer(o);
   ASSERT_FALSE(st.has_value());
   EXPECT_NE(st.error().message().find("no_such_joint"), std::string::npos) << st.error().message();
+}
+
+// Pixels of the 3D view in the IK gizmos' colours: the target's yellow (255, 230, 26) and the
+// pole's sky blue (51, 153, 255), written unconverted over the finished picture.
+struct GizmoPixels {
+  std::size_t target = 0, pole = 0;
+};
+GizmoPixels gizmo_pixels(const Picture& p) {
+  GizmoPixels g;
+  for (int y = 0; y < p.h; ++y)
+    for (int x = 360; x < p.w; ++x) {
+      const unsigned char* c = p.at(x, y);
+      const int r = c[0], gr = c[1], b = c[2];
+      g.target += r > 220 && gr > 200 && b < 80;
+      g.pole += r < 100 && gr > 120 && gr < 190 && b > 220;
+    }
+  return g;
+}
+
+TEST(Viewer, IkDemoShowsTheTargetAndPoleGizmos) {
+  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run -a)";
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  const auto out = std::filesystem::temp_directory_path() / ("anima-view-ik-" + std::to_string(::getpid()) + ".png");
+  viewer::ViewerOptions o;
+  o.file = path;
+  o.width = 960;
+  o.height = 540;
+  o.screenshot_path = out;
+  o.after_frames = 3;
+  o.vsync = false;
+  o.selected_joint = "node_9";  // CesiumMan's left ankle: node_7 (thigh) -> node_8 (knee) -> node_9
+  auto st = viewer::run_viewer(o);
+  ASSERT_TRUE(st.has_value()) << st.error().message();
+  const GizmoPixels off = gizmo_pixels(read_png(out));
+  o.ik_demo = true;
+  st = viewer::run_viewer(o);
+  ASSERT_TRUE(st.has_value()) << st.error().message();
+  const GizmoPixels on = gizmo_pixels(read_png(out));
+  std::printf("[ viewer   ] IK gizmo pixels off: target %zu pole %zu; on: target %zu pole %zu\n", off.target, off.pole,
+              on.target, on.pole);
+  // The target: a 12 px box and a 24 px cross; the pole: a 24 px cross, 2 px wide lines.
+  EXPECT_GT(on.target, 80u);
+  EXPECT_GT(on.pole, 40u);
+  EXPECT_LT(off.target + off.pole, 10u);
+  if (!std::getenv("ANIMA_KEEP_SCREENSHOT")) std::filesystem::remove(out);
+  // The demo on a joint without a grandparent and no foot by name: an error that says so.
+  o.selected_joint = "node_2";
+  st = viewer::run_viewer(o);
+  ASSERT_FALSE(st.has_value());
+  EXPECT_NE(st.error().message().find("IK demo"), std::string::npos) << st.error().message();
 }
 
 }  // namespace

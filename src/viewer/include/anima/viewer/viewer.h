@@ -11,6 +11,11 @@
 //    maps, joint axes, bounds, normals, tangents, LBS/DQS, GPU/CPU skinning), morph-target
 //    weights, wrinkle-map region weights, stats (joints, vertices, materials' shading, update
 //    and render milliseconds).
+//  - IK panel: two-bone, look-at, CCD and FABRIK requests (anima::ik) run in order on every
+//    frame's pose after the animation controller, each with its target (two-bone: and pole)
+//    drawn as a gizmo in the 3D view. A left press within 10 px of a gizmo grabs it (the camera
+//    does not orbit): dragging moves it in the plane facing the camera, Shift + vertical drag
+//    moves it along the eye's ray (up: away). See ik_tools.h.
 //  - F12 (or the Screenshot button) writes the window to a PNG. With screenshot_path set, the
 //    viewer renders after_frames frames, writes the screenshot and returns (for tests under
 //    Xvfb: `xvfb-run -a anima view FILE --screenshot OUT.png --after-frames N`).
@@ -34,6 +39,9 @@ struct ViewerOptions {
   // the mesh's box and sphere), vertex normals, tangents and bitangents.
   bool debug_axes = false, debug_bounds = false, debug_normals = false, debug_tangents = false;
   std::string selected_joint;  // a joint name selected at start (highlighted); empty: none
+  // Adds a two-bone IK request at start, on the selected joint's limb (or a leg found by name),
+  // so a screenshot shows the IK gizmos and the solve.
+  bool ik_demo = false;
 };
 
 // Runs until the window closes (or the screenshot is written). Errors: no display, no 4.5 core
