@@ -24,7 +24,18 @@ struct ChainState {
   std::array<quat, kMaxChainJoints> input;  // local rotations before the solve (for the weight)
   quat parent_rot{1.0f, 0.0f, 0.0f, 0.0f};  // model rotation of the chain root's parent
   vec3 offset{0.0f};                        // tip offset, scaled to model units, in the tip's frame
+  std::array<vec3, kMaxChainJoints> bone;   // joint i + 1's offset in joint i's frame, model units
+  // Positions are kept relative to the chain root (small numbers: little rounding), and the
+  // rotations and positions rebuilt from the local rotations and bones after every sweep, so
+  // nothing drifts over hundreds of iterations.
+  vec3 origin{0.0f};
+  vec3 target{0.0f};  // relative to origin
   std::span<const JointLimit> limits;
+
+  void resync() {
+    for (std::size_t k = 0; k < n; ++k) rot[k] = glm::normalize(parent_of(k) * local[k]);
+    for (std::size_t k = 1; k < n; ++k) pos[k] = pos[k - 1] + rot[k - 1] * bone[k - 1];
+  }
 
   vec3 effector() const { return pos[n - 1] + rot[n - 1] * offset; }
 
@@ -100,6 +111,10 @@ Status load_chain(const Pose& pose, const ChainRequest& r, const char* solver, C
   }
   const mat4& tip = pose.model[std::size_t(r.joints[n - 1])];
   st.offset = r.tip_offset * glm::length(vec3(tip[0]));
+  st.origin = st.pos[0];
+  for (std::size_t i = 0; i < n; ++i) st.pos[i] -= st.origin;
+  for (std::size_t i = 0; i + 1 < n; ++i) st.bone[i] = glm::conjugate(st.rot[i]) * (st.pos[i + 1] - st.pos[i]);
+  st.target = r.target - st.origin;
   // Start inside the limits.
   if (!st.limits.empty())
     for (std::size_t i = 0; i < n; ++i) st.turn(i, quat(1.0f, 0.0f, 0.0f, 0.0f));
@@ -139,7 +154,7 @@ bool straighten_if_unreachable(ChainState& st, const vec3& target, float toleran
 
 // A straight chain and a reachable target off its tip: bend it first (see ChainState::bend).
 void unbend_collinear(ChainState& st, const ChainRequest& r) {
-  if (glm::length(st.effector() - r.target) > r.tolerance && st.collinear()) st.bend();
+  if (glm::length(st.effector() - st.target) > r.tolerance && st.collinear()) st.bend();
 }
 
 // One CCD sweep, tip to root: each of the joints [0, top) turns the effector toward the target.
@@ -150,6 +165,7 @@ void ccd_sweep(ChainState& st, const vec3& target, std::size_t top) {
     if (!(le > 1e-12f && lt > 1e-12f)) continue;
     st.turn(i, rotation_between(e / le, t / lt));
   }
+  st.resync();
 }
 
 ChainResult finish(Pose& pose, const ChainRequest& r, const ChainState& st, int iterations) {
@@ -162,29 +178,31 @@ ChainResult finish(Pose& pose, const ChainRequest& r, const ChainState& st, int 
   return out;
 }
 
-}  // namespace
-
-Result<ChainResult> solve_ccd(Pose& pose, const ChainRequest& r) {
+// One solve from the pose; `converged`: the solver's own copy reached the tolerance.
+Result<ChainResult> ccd_pass(Pose& pose, const ChainRequest& r, bool& converged) {
+  converged = false;
   ChainState st;
   ANIMA_CHECK(load_chain(pose, r, "CCD IK", st));
   if (!(r.weight > 0.0f)) return finish(pose, r, st, 0);
-  if (straighten_if_unreachable(st, r.target, r.tolerance)) return finish(pose, r, st, 1);
+  if (straighten_if_unreachable(st, st.target, r.tolerance)) return finish(pose, r, st, 1);
   unbend_collinear(st, r);
   // The tip joint turns too when it carries an offset effector.
   const std::size_t top = glm::dot(st.offset, st.offset) > 0.0f ? st.n : st.n - 1;
   int it = 0;
-  while (it < r.max_iterations && glm::length(st.effector() - r.target) > kInternalTolerance * r.tolerance) {
+  while (it < r.max_iterations && glm::length(st.effector() - st.target) > kInternalTolerance * r.tolerance) {
     ++it;
-    ccd_sweep(st, r.target, top);
+    ccd_sweep(st, st.target, top);
   }
+  converged = glm::length(st.effector() - st.target) <= kInternalTolerance * r.tolerance;
   return finish(pose, r, st, it);
 }
 
-Result<ChainResult> solve_fabrik(Pose& pose, const ChainRequest& r) {
+Result<ChainResult> fabrik_pass(Pose& pose, const ChainRequest& r, bool& converged) {
+  converged = false;
   ChainState st;
   ANIMA_CHECK(load_chain(pose, r, "FABRIK IK", st));
   if (!(r.weight > 0.0f)) return finish(pose, r, st, 0);
-  if (straighten_if_unreachable(st, r.target, r.tolerance)) return finish(pose, r, st, 1);
+  if (straighten_if_unreachable(st, st.target, r.tolerance)) return finish(pose, r, st, 1);
   unbend_collinear(st, r);
   // Points: the chain joints, plus the effector when the tip carries an offset.
   const bool has_offset = glm::dot(st.offset, st.offset) > 0.0f;
@@ -193,22 +211,22 @@ Result<ChainResult> solve_fabrik(Pose& pose, const ChainRequest& r) {
   std::array<float, kMaxChainJoints> len;
   for (std::size_t k = 0; k + 1 < m; ++k) len[k] = glm::length((k + 1 < st.n ? st.pos[k + 1] : st.effector()) - st.pos[k]);
   int it = 0;
-  float last = glm::length(st.effector() - r.target);
+  float last = glm::length(st.effector() - st.target);
   bool stalled = false;
   while (it < r.max_iterations && last > kInternalTolerance * r.tolerance) {
     ++it;
     if (stalled) {
       // Against limits the position passes keep proposing what the limits undo: finish with CCD
       // sweeps, which respect them joint by joint.
-      ccd_sweep(st, r.target, st.n - (has_offset ? 0 : 1));
-      last = glm::length(st.effector() - r.target);
+      ccd_sweep(st, st.target, st.n - (has_offset ? 0 : 1));
+      last = glm::length(st.effector() - st.target);
       continue;
     }
     for (std::size_t k = 0; k < st.n; ++k) p[k] = st.pos[k];
     if (has_offset) p[st.n] = st.effector();
     const vec3 base = p[0];
     // Backward from the target, forward from the root.
-    p[m - 1] = r.target;
+    p[m - 1] = st.target;
     for (std::size_t k = m - 1; k-- > 0;) {
       const vec3 d = p[k] - p[k + 1];
       const float l = glm::length(d);
@@ -228,11 +246,35 @@ Result<ChainResult> solve_fabrik(Pose& pose, const ChainRequest& r) {
       if (!(lb > 1e-12f && lw > 1e-12f)) continue;
       st.turn(i, rotation_between(bone / lb, want / lw));
     }
-    const float now = glm::length(st.effector() - r.target);
+    st.resync();
+    const float now = glm::length(st.effector() - st.target);
     stalled = !st.limits.empty() && now > 0.99f * last;
     last = now;
   }
+  converged = last <= kInternalTolerance * r.tolerance;
   return finish(pose, r, st, it);
 }
+
+// The pose written back rounds differently from the solver's copy (a deep hierarchy far from the
+// origin loses more than the tolerance): when the copy converged but the pose did not, a few more
+// passes from the written pose close the gap (not with weight < 1, which would apply twice).
+template <class Pass>
+Result<ChainResult> solve_with_refinement(Pose& pose, const ChainRequest& r, Pass pass) {
+  bool converged = false;
+  ANIMA_TRY(ChainResult result, pass(pose, r, converged));
+  for (int extra = 0; extra < 3 && converged && !result.reached && r.weight >= 1.0f && result.iterations < r.max_iterations; ++extra) {
+    ChainRequest more = r;
+    more.max_iterations = r.max_iterations - result.iterations;
+    ANIMA_TRY(ChainResult next, pass(pose, more, converged));
+    next.iterations += result.iterations;
+    result = next;
+  }
+  return result;
+}
+
+}  // namespace
+
+Result<ChainResult> solve_ccd(Pose& pose, const ChainRequest& r) { return solve_with_refinement(pose, r, ccd_pass); }
+Result<ChainResult> solve_fabrik(Pose& pose, const ChainRequest& r) { return solve_with_refinement(pose, r, fabrik_pass); }
 
 }  // namespace anima::ik

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "anima/core/test_support.h"
+#include "anima/io/io.h"
 #include "anima/ik/ik.h"
 #include "anima/procedural/humanoid.h"
 
@@ -586,6 +587,93 @@ TEST(Chains, BadRequestsAreErrors) {
   r.limits = {};
   r.max_iterations = 0;
   EXPECT_FALSE(ik::solve_ccd(v, r).has_value());
+}
+
+// Every solver on skeletons from the importers (glTF, BVH in centimetres, FBX, DirectX .x): the
+// deepest leaf's last joints as the chain, targets made reachable by construction (the tip of the
+// chain under random rotations), solved from the clip's first pose.
+TEST(Importers, EverySolverRunsOnImportedSkeletons) {
+  int ran = 0;
+  for (const char* rel : {"gltf/CesiumMan.gltf", "bvh/01_01.bvh", "fbx/pab/skeleton.fbx", "x/anim_test.x", "gltf/RiggedSimple.gltf"}) {
+    const auto path = test::asset(rel);
+    if (!path) continue;
+    auto asset = io::load(*path);
+    ASSERT_TRUE(asset.has_value()) << rel << ": " << asset.error().message();
+    const Skeleton& s = asset->skeleton;
+    // The deepest joint and its ancestors.
+    int leaf = 0;
+    std::size_t best = 0;
+    for (std::size_t j = 0; j < s.joint_count(); ++j) {
+      std::size_t d = 0;
+      for (int k = int(j); k >= 0; k = s.parent(std::size_t(k))) ++d;
+      if (d > best) best = d, leaf = int(j);
+    }
+    if (best < 4) continue;
+    std::vector<int> chain;
+    for (int k = leaf; k >= 0 && chain.size() < 4; k = s.parent(std::size_t(k))) chain.insert(chain.begin(), k);
+    // Skip zero-length bones at the end (end sites): the two-bone solve needs real bones.
+    TestPose base(s);
+    if (glm::length(base.pos(chain[3]) - base.pos(chain[2])) < 1e-6f || glm::length(base.pos(chain[2]) - base.pos(chain[1])) < 1e-6f)
+      continue;
+    const float scale = chain_reach(base, 0) + glm::length(base.pos(chain[3]) - base.pos(chain[0]));
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    for (int trial = 0; trial < 10; ++trial) {
+      TestPose goal(s);
+      for (std::size_t k = 1; k < 3; ++k)
+        goal.local[std::size_t(chain[k])].rotation =
+            glm::normalize(goal.local[std::size_t(chain[k])].rotation * glm::angleAxis(0.6f * u(rng), glm::normalize(vec3(u(rng), u(rng), u(rng) + 1e-3f))));
+      goal.refresh();
+      // Two-bone on the last three joints.
+      {
+        TestPose p(s);
+        ik::TwoBoneRequest r;
+        r.root = chain[1], r.mid = chain[2], r.tip = chain[3];
+        r.target = goal.pos(chain[3]);
+        r.pole = goal.pos(chain[2]);
+        ik::Pose v = p.view();
+        auto res = ik::solve_two_bone(v, r);
+        ASSERT_TRUE(res.has_value()) << rel;
+        // Float noise grows with the distance from the origin (BVH hands are 50 units out).
+        EXPECT_LE(res->distance, 1e-5f * std::max({1.0f, scale, glm::length(r.target)})) << rel << " trial " << trial;
+        EXPECT_LE(p.model_drift(), 1e-5f * std::max(1.0f, scale)) << rel;
+      }
+      // CCD and FABRIK on all four.
+      for (const SolverCase& solver : kSolvers) {
+        TestPose p(s);
+        ik::ChainRequest r;
+        r.joints = chain;
+        r.target = goal.pos(chain[3]);
+        r.tolerance = 1e-4f * std::max(1.0f, scale);
+        r.max_iterations = solver.cap;
+        ik::Pose v = p.view();
+        auto res = solver.solve(v, r);
+        ASSERT_TRUE(res.has_value()) << rel;
+        // CCD's convergence is linear and can crawl (the BVH's finger chain: 1.3-3.3e-4 left
+        // after 1000 iterations in 4 of 10 trials): it gets 10x the tolerance here.
+        const float allowed = solver.solve == &ik::solve_ccd ? 10.0f * r.tolerance : r.tolerance;
+        EXPECT_LE(res->distance, allowed) << rel << " " << solver.name << " trial " << trial << " after " << res->iterations;
+        EXPECT_LE(p.model_drift(), 1e-5f * std::max({1.0f, scale, glm::length(r.target)})) << rel;
+      }
+      // Look-at: the leaf aims its +z at a point 2 reach lengths away.
+      {
+        TestPose p(s);
+        const ik::AimJoint aim[] = {{chain[2], 0.5f}, {chain[3], 0.5f}};
+        ik::AimRequest r;
+        r.chain = aim;
+        r.target = p.pos(chain[3]) + 2.0f * scale * glm::normalize(vec3(u(rng), u(rng), 1.0f));
+        ik::Pose v = p.view();
+        auto res = ik::solve_aim(v, r);
+        ASSERT_TRUE(res.has_value()) << rel;
+        const vec3 axis = vec3(p.model[std::size_t(chain[3])] * vec4(0, 0, 1, 0));
+        EXPECT_LT(angle_between(axis, r.target - p.pos(chain[3])), 0.1f * kDeg) << rel;
+      }
+    }
+    std::printf("[ importer ] %-24s chain %s -> %s, reach %.3g\n", rel, s.name(std::size_t(chain[0])).c_str(),
+                s.name(std::size_t(chain[3])).c_str(), double(scale));
+    ++ran;
+  }
+  if (ran == 0) GTEST_SKIP() << "no sample assets (set ANIMA_ASSETS_DIR to ../shared/assets)";
 }
 
 TEST(Limits, HingeAndConeTwistClampAndMeasure) {
