@@ -45,17 +45,23 @@ double share_differing(const Picture& p, int x0, int y0, int x1, int y1, const u
   return total ? double(differ) / double(total) : 0.0;
 }
 
+// A 960x540 screenshot run of the file after `frames` frames, into a temporary PNG named by `tag`.
+viewer::ViewerOptions screenshot_options(const std::filesystem::path& file, const std::string& tag, int frames) {
+  viewer::ViewerOptions o;
+  o.file = file;
+  o.width = 960;
+  o.height = 540;
+  o.screenshot_path = std::filesystem::temp_directory_path() / ("anima-view-" + tag + std::to_string(::getpid()) + ".png");
+  o.after_frames = frames;
+  o.vsync = false;
+  return o;
+}
+
 TEST(Viewer, ScreenshotShowsTheModelAndThePanels) {
   if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run -a)";
   ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
-  const auto out = std::filesystem::temp_directory_path() / ("anima-view-" + std::to_string(::getpid()) + ".png");
-  viewer::ViewerOptions o;
-  o.file = path;
-  o.width = 960;
-  o.height = 540;
-  o.screenshot_path = out;
-  o.after_frames = 5;
-  o.vsync = false;
+  viewer::ViewerOptions o = screenshot_options(path, "", 5);
+  const std::filesystem::path out = o.screenshot_path;
   auto st = viewer::run_viewer(o);
   ASSERT_TRUE(st.has_value()) << st.error().message();
   const Picture p = read_png(out);
@@ -101,14 +107,8 @@ DebugPixels debug_pixels(const Picture& p) {
 TEST(Viewer, DebugLayersAndTheSelectedJointShowInTheView) {
   if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run -a)";
   ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
-  const auto out = std::filesystem::temp_directory_path() / ("anima-view-debug-" + std::to_string(::getpid()) + ".png");
-  viewer::ViewerOptions o;
-  o.file = path;
-  o.width = 960;
-  o.height = 540;
-  o.screenshot_path = out;
-  o.after_frames = 3;
-  o.vsync = false;
+  viewer::ViewerOptions o = screenshot_options(path, "debug-", 3);
+  const std::filesystem::path out = o.screenshot_path;
   auto st = viewer::run_viewer(o);
   ASSERT_TRUE(st.has_value()) << st.error().message();
   const DebugPixels off = debug_pixels(read_png(out));
@@ -155,14 +155,8 @@ GizmoPixels gizmo_pixels(const Picture& p) {
 TEST(Viewer, IkDemoShowsTheTargetAndPoleGizmos) {
   if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run -a)";
   ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
-  const auto out = std::filesystem::temp_directory_path() / ("anima-view-ik-" + std::to_string(::getpid()) + ".png");
-  viewer::ViewerOptions o;
-  o.file = path;
-  o.width = 960;
-  o.height = 540;
-  o.screenshot_path = out;
-  o.after_frames = 3;
-  o.vsync = false;
+  viewer::ViewerOptions o = screenshot_options(path, "ik-", 3);
+  const std::filesystem::path out = o.screenshot_path;
   o.selected_joint = "node_9";  // CesiumMan's left ankle: node_7 (thigh) -> node_8 (knee) -> node_9
   auto st = viewer::run_viewer(o);
   ASSERT_TRUE(st.has_value()) << st.error().message();
