@@ -9,6 +9,8 @@ namespace anima::ik {
 
 namespace {
 
+constexpr int kMaxOffsetSteps = 16;
+
 struct AimFrame {
   vec3 forward, up, side, origin;
 };
@@ -81,7 +83,10 @@ Result<AimResult> solve_aim(Pose& pose, const AimRequest& r) {
     const float fraction = last_joint ? 1.0f : (remaining > 0.0f ? r.chain[i].share / remaining : 0.0f);
     remaining -= r.chain[i].share;
     if (fraction <= 0.0f) continue;
-    const int steps = last_joint && !out.clamped && glm::dot(r.offset, r.offset) > 0.0f ? 4 : 1;
+    // With an offset origin, turning moves the origin: repeat until the turn is below 1e-6 rad
+    // (a few steps for targets a few offsets away; closer than about the offset's length the
+    // fixed point may not exist, and the result's error says how far off the aim is).
+    const int steps = last_joint && !out.clamped && glm::dot(r.offset, r.offset) > 0.0f ? kMaxOffsetSteps : 1;
     for (int s = 0; s < steps; ++s) {
       const AimFrame now = aim_frame(pose, last, req);
       vec3 goal = goal_dir;
@@ -90,8 +95,10 @@ Result<AimResult> solve_aim(Pose& pose, const AimRequest& r) {
         if (!(glm::dot(d, d) > 1e-20f)) break;
         goal = glm::normalize(d);
       }
-      detail::rotate_joint(pose, r.chain[i].joint, detail::scaled_rotation(rotation_between(now.forward, goal), fraction));
+      const quat turn = rotation_between(now.forward, goal);
+      detail::rotate_joint(pose, r.chain[i].joint, detail::scaled_rotation(turn, fraction));
       detail::update_path(pose, r.chain[i].joint, last);
+      if (std::abs(turn.w) > 1.0f - 1e-12f || glm::length(vec3(turn.x, turn.y, turn.z)) < 5e-7f) break;
     }
   }
   if (weight < 1.0f)

@@ -3,6 +3,7 @@
 #include <epoxy/gl.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -215,6 +216,15 @@ struct SceneRenderer::Gpu {
   bool dq_dirty = true;                   // dq / dq_gpu behind the palette
   GLuint bone_vao = 0, bone_vbo = 0;
   std::vector<DynamicVertex> bones;
+  // The static mesh (set_static_mesh): positions + normals, and colours in their own buffer so
+  // set_static_mesh_colors can replace them in place.
+  struct {
+    GLuint vao = 0, vertex_vbo = 0, color_vbo = 0, ibo = 0;
+    std::size_t vertices = 0;
+    GLsizei index_count = 0;
+    vec4 base_color{1.0f};
+    float roughness = 0.9f;
+  } static_mesh;
   GLsizei bone_vertex_count = 0;
   GLuint empty_vao = 0;
 
@@ -249,6 +259,7 @@ struct SceneRenderer::Gpu {
     glDeleteProgram(capture_program);
     glDeleteVertexArrays(1, &bone_vao);
     glDeleteBuffers(1, &bone_vbo);
+    delete_static_mesh();
     glDeleteVertexArrays(1, &empty_vao);
     glDeleteFramebuffers(1, &msaa_fbo);
     glDeleteRenderbuffers(1, &msaa_color);
@@ -259,6 +270,13 @@ struct SceneRenderer::Gpu {
     glDeleteProgram(mesh_program);
     glDeleteProgram(grid_program);
     glDeleteProgram(bone_program);
+  }
+  void delete_static_mesh() {
+    glDeleteVertexArrays(1, &static_mesh.vao);
+    glDeleteBuffers(1, &static_mesh.vertex_vbo);
+    glDeleteBuffers(1, &static_mesh.color_vbo);
+    glDeleteBuffers(1, &static_mesh.ibo);
+    static_mesh = {};
   }
 };
 
@@ -676,6 +694,99 @@ const char* to_string(Skinning s) {
 
 // Brings every dirty vertex buffer up to date: the morphed bind-space vertices for GPU skinning
 // (and unskinned meshes), or the CPU-skinned ones.
+Status SceneRenderer::set_static_mesh(std::span<const vec3> positions, std::span<const vec3> normals,
+                                      std::span<const vec4> colors, std::span<const std::uint32_t> indices,
+                                      const vec4& base_color, float roughness) {
+  constexpr const char* kWhere = "static mesh";
+  const std::size_t n = positions.size();
+  if (!normals.empty() && normals.size() != n)
+    return make_error(std::to_string(normals.size()) + " normals for " + std::to_string(n) + " vertices", kWhere);
+  if (!colors.empty() && colors.size() != n)
+    return make_error(std::to_string(colors.size()) + " colours for " + std::to_string(n) + " vertices", kWhere);
+  if (indices.size() % 3 != 0)
+    return make_error(std::to_string(indices.size()) + " indices are not whole triangles", kWhere);
+  if (n > 0xffffffffu) return make_error("more than 2^32 vertices", kWhere);
+  for (std::size_t i = 0; i < indices.size(); ++i)
+    if (indices[i] >= n)
+      return make_error("index " + std::to_string(i) + " is " + std::to_string(indices[i]) + ", past the " +
+                            std::to_string(n) + " vertices",
+                        kWhere);
+  auto finite = [](const auto& v) {
+    for (int k = 0; k < v.length(); ++k)
+      if (!std::isfinite(v[k])) return false;
+    return true;
+  };
+  for (std::size_t v = 0; v < n; ++v)
+    if (!finite(positions[v]) || (!normals.empty() && !finite(normals[v])) || (!colors.empty() && !finite(colors[v])))
+      return make_error("vertex " + std::to_string(v) + " has a non-finite position, normal or colour", kWhere);
+  if (!finite(base_color) || !std::isfinite(roughness))
+    return make_error("base colour and roughness must be finite", kWhere);
+  Gpu& g = *gpu_;
+  g.delete_static_mesh();
+  if (n == 0) return ok();
+
+  // Interleaved position + normal (the mesh shader's attributes 0 and 1), colours (3) apart. The
+  // other attributes stay disabled: their default value (0, 0, 0, 1) is what an unskinned,
+  // unmapped draw needs (no joints, no UVs, no tangent, no wrinkle region).
+  std::vector<vec3> vertices(2 * n);
+  for (std::size_t v = 0; v < n; ++v) vertices[2 * v] = positions[v];
+  if (normals.empty()) {
+    for (std::size_t t = 0; t < indices.size(); t += 3) {
+      const std::uint32_t a = indices[t], b = indices[t + 1], c = indices[t + 2];
+      const vec3 face = glm::cross(positions[b] - positions[a], positions[c] - positions[a]);  // area-weighted
+      vertices[2 * a + 1] += face;
+      vertices[2 * b + 1] += face;
+      vertices[2 * c + 1] += face;
+    }
+  } else {
+    for (std::size_t v = 0; v < n; ++v) vertices[2 * v + 1] = normals[v];
+  }
+  for (std::size_t v = 0; v < n; ++v) {
+    const float len = glm::length(vertices[2 * v + 1]);
+    vertices[2 * v + 1] = len > 0.0f ? vertices[2 * v + 1] / len : vec3(0.0f, 1.0f, 0.0f);
+  }
+  auto& s = g.static_mesh;
+  glCreateBuffers(1, &s.vertex_vbo);
+  glNamedBufferStorage(s.vertex_vbo, static_cast<GLsizeiptr>(vertices.size() * sizeof(vec3)), vertices.data(), 0);
+  glCreateBuffers(1, &s.color_vbo);
+  if (colors.empty()) {
+    const std::vector<vec4> white(n, vec4(1.0f));
+    glNamedBufferStorage(s.color_vbo, static_cast<GLsizeiptr>(n * sizeof(vec4)), white.data(), GL_DYNAMIC_STORAGE_BIT);
+  } else {
+    glNamedBufferStorage(s.color_vbo, static_cast<GLsizeiptr>(n * sizeof(vec4)), colors.data(), GL_DYNAMIC_STORAGE_BIT);
+  }
+  glCreateBuffers(1, &s.ibo);
+  glNamedBufferStorage(s.ibo, static_cast<GLsizeiptr>(std::max<std::size_t>(indices.size(), 1) * 4),
+                       indices.empty() ? nullptr : indices.data(), 0);
+  glCreateVertexArrays(1, &s.vao);
+  glVertexArrayVertexBuffer(s.vao, 0, s.vertex_vbo, 0, 2 * sizeof(vec3));
+  glVertexArrayVertexBuffer(s.vao, 1, s.color_vbo, 0, sizeof(vec4));
+  glVertexArrayElementBuffer(s.vao, s.ibo);
+  for (const auto [index, binding, size, offset] : {std::array<GLuint, 4>{0, 0, 3, 0}, std::array<GLuint, 4>{1, 0, 3, sizeof(vec3)},
+                                                    std::array<GLuint, 4>{3, 1, 4, 0}}) {
+    glEnableVertexArrayAttrib(s.vao, index);
+    glVertexArrayAttribFormat(s.vao, index, static_cast<GLint>(size), GL_FLOAT, GL_FALSE, offset);
+    glVertexArrayAttribBinding(s.vao, index, binding);
+  }
+  s.vertices = n;
+  s.index_count = static_cast<GLsizei>(indices.size());
+  s.base_color = base_color;
+  s.roughness = roughness;
+  return check_gl("uploading the static mesh");
+}
+
+Status SceneRenderer::set_static_mesh_colors(std::span<const vec4> colors) {
+  auto& s = gpu_->static_mesh;
+  if (colors.size() != s.vertices)
+    return make_error(std::to_string(colors.size()) + " colours for " + std::to_string(s.vertices) + " vertices",
+                      "static mesh");
+  if (s.vertices == 0) return ok();
+  glNamedBufferSubData(s.color_vbo, 0, static_cast<GLsizeiptr>(colors.size() * sizeof(vec4)), colors.data());
+  return check_gl("uploading static mesh colours");
+}
+
+std::size_t SceneRenderer::static_mesh_vertex_count() const { return gpu_->static_mesh.vertices; }
+
 Status SceneRenderer::update_dual_quats() {
   Gpu& g = *gpu_;
   if (!g.dq_dirty) return ok();
@@ -1125,6 +1236,26 @@ Status SceneRenderer::draw(const Camera& camera) {
                               reinterpret_cast<const void*>(static_cast<std::uintptr_t>(d.first_index) * 4u),
                               instance_count);
     }
+  }
+
+  // The static mesh: unskinned model-space vertices, one instance, the default look without maps.
+  if (g.static_mesh.index_count > 0) {
+    glBindVertexArray(g.static_mesh.vao);
+    glUniform1i(g.mesh_u.joint_count, 0);
+    glUniform1i(g.mesh_u.morph_offset, -1);
+    glUniform1i(g.mesh_u.instanced, 0);
+    glUniform4f(g.mesh_u.wrinkle_weights, 0.0f, 0.0f, 0.0f, 0.0f);
+    glUniform4fv(g.mesh_u.base_color, 1, glm::value_ptr(g.static_mesh.base_color));
+    glUniform1f(g.mesh_u.roughness, g.static_mesh.roughness);
+    for (GLint u : {g.mesh_u.has_texture, g.mesh_u.has_normal_map, g.mesh_u.has_wrinkle_map, g.mesh_u.has_mr_map,
+                    g.mesh_u.has_specular_map, g.mesh_u.has_occlusion_map, g.mesh_u.has_emissive_map})
+      glUniform1i(u, 0);
+    glUniform1i(g.mesh_u.shading, static_cast<int>(Shading::kDefault));
+    glUniform1f(g.mesh_u.metallic, 0.0f);
+    glUniform3f(g.mesh_u.specular, 0.04f, 0.04f, 0.04f);
+    glUniform1f(g.mesh_u.occlusion_strength, 1.0f);
+    glUniform3f(g.mesh_u.emissive, 0.0f, 0.0f, 0.0f);
+    glDrawElements(GL_TRIANGLES, g.static_mesh.index_count, GL_UNSIGNED_INT, nullptr);
   }
 
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);

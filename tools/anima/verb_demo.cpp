@@ -1,15 +1,89 @@
 // anima demo [--out DIR] [--size WxH] [--seconds S]: the procedural character walks, then runs,
 // rendered to DIR/demo.mp4 and DIR/demo.png with no asset files and no display.
+// anima demo ik [...] [--json]: the same character on uneven ground with foot placement, looking
+// at and reaching for a moving target, to DIR/demo_ik.mp4 and DIR/demo_ik.png.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <string>
+
+#include <nlohmann/json.hpp>
 
 #include "anima/procedural/humanoid.h"
 #include "anima/render/demo.h"
+#include "anima/render/demo_ik.h"
 #include "anima/render/video.h"
 #include "verbs.h"
 
 namespace anima::tool {
+namespace {
+
+// "960x540" -> width, height; anything else is a usage error naming what was given.
+Result<std::pair<int, int>> parse_size(const std::string& size) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
+    return make_error("--size must look like 960x540, got '" + size + "'");
+  return std::pair{w, h};
+}
+
+struct IkOptions {
+  std::string out = "out", size = "960x540";
+  float seconds = 8.0f;
+  int fps = 30;
+  bool no_video = false, json = false;
+};
+
+int run_demo_ik(const IkOptions& opt) {
+  render::IkDemoSettings settings;
+  auto size = parse_size(opt.size);
+  if (!size) return report_error(size.error());
+  settings.width = size->first;
+  settings.height = size->second;
+  settings.seconds = opt.seconds;
+  settings.fps = opt.fps;
+  settings.out_dir = opt.out;
+  settings.video = !opt.no_video;
+  if (settings.video)
+    if (auto ffmpeg = render::find_ffmpeg(); !ffmpeg)
+      return report_error(make_error(ffmpeg.error().what + " (or pass --no-video)", ffmpeg.error().where));
+  const auto start = std::chrono::steady_clock::now();
+  auto asset = procedural::make_humanoid();
+  if (!asset) return report_error(asset.error());
+  auto outputs = render::render_ik_demo(*asset, settings);
+  if (!outputs) return report_error(outputs.error());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const render::IkDemoStats& s = outputs->stats;
+  std::fprintf(stderr,
+               "anima: demo ik: %d frames, %.1f m walked, %.1f s; feet within %.1f mm of the ground (%d planted), "
+               "aim within %.3f deg (%d frames, %d clamped), hand on the target in %d frames, pelvis down to %.1f cm\n",
+               s.frames, s.distance_m, seconds, s.max_foot_error_m * 1000.0f, s.planted_foot_frames, s.max_aim_error_deg,
+               s.aim_frames, s.clamped_frames, s.reach_frames, s.pelvis_drop_min_m * 100.0f);
+  if (opt.json) {
+    // Rounded to 0.01 mm / 0.0001 degree: what the numbers mean, not float noise.
+    auto round = [](double v, double per_unit) { return std::round(v * per_unit) / per_unit + 0.0; };
+    nlohmann::ordered_json j = {{"frames", s.frames},
+                                {"max_foot_error_m", round(s.max_foot_error_m, 1e5)},
+                                {"planted_foot_frames", s.planted_foot_frames},
+                                {"max_aim_error_deg", round(s.max_aim_error_deg, 1e4)},
+                                {"aim_frames", s.aim_frames},
+                                {"clamped_frames", s.clamped_frames},
+                                {"reach_frames", s.reach_frames},
+                                {"max_reach_error_m", round(s.max_reach_error_m, 1e5)},
+                                {"pelvis_drop_min_m", round(s.pelvis_drop_min_m, 1e5)},
+                                {"distance_m", round(s.distance_m, 1e3)},
+                                {"video", outputs->video.string()},
+                                {"sheet", outputs->sheet.string()}};
+    std::cout << j.dump() << "\n";
+  } else {
+    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
+    std::printf("%s\n", outputs->sheet.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
 
 void add_demo_verb(CLI::App& app) {
   struct Options {
@@ -27,20 +101,45 @@ void add_demo_verb(CLI::App& app) {
       "Examples:\n"
       "  anima demo\n"
       "  anima demo --out /tmp/demo --size 640x360 --seconds 4\n"
-      "  anima demo --no-video");
+      "  anima demo --no-video\n"
+      "  anima demo ik               (the IK demo: see anima demo ik --help)");
   verb->add_option("--out", opt->out, "Output folder (default out/; created when missing)");
   verb->add_option("--size", opt->size, "Frame size WxH (default 960x540)");
   verb->add_option("--seconds", opt->seconds, "Length in seconds (default 6)");
   verb->add_option("--fps", opt->fps, "Frames per second (default 30)");
   verb->add_flag("--no-video", opt->no_video, "Only write the contact sheet (no ffmpeg needed)");
-  add_verb(app, verb, [opt]() -> int {
+
+  // `anima demo ik`: a subcommand of demo. Only demo is in the verb registry; its callback
+  // hands over when ik was given (both count as parsed then).
+  auto ik_opt = std::make_shared<IkOptions>();
+  CLI::App* ik = verb->add_subcommand("ik", "The IK demo: foot placement on uneven ground, look-at and reach");
+  ik->footer(
+      "The procedural character walks over rolling hills and a 12 cm step up and down; foot placement\n"
+      "(raycasts, pelvis drop, two-bone legs, feet turned to the slope) keeps its feet on the ground.\n"
+      "A target flies around in front of it: the head looks at it (aim IK spread over spine, chest,\n"
+      "neck and head, within yaw/pitch limits) and the right hand reaches for it when it is within\n"
+      "reach (two-bone IK, faded in and out over 0.3 s). Writes DIR/demo_ik.mp4 (needs ffmpeg) and\n"
+      "DIR/demo_ik.png (a contact sheet of 12 frames). --json prints what was measured on the solved\n"
+      "poses: frames, max_foot_error_m (planted soles to the terrain), max_aim_error_deg (within the\n"
+      "limits), reach_frames, pelvis_drop_min_m, ...\n"
+      "Examples:\n"
+      "  anima demo ik\n"
+      "  anima demo ik --out /tmp/ik --size 640x360 --seconds 4\n"
+      "  anima demo ik --seconds 2 --size 320x180 --no-video --json");
+  ik->add_option("--out", ik_opt->out, "Output folder (default out/; created when missing)");
+  ik->add_option("--size", ik_opt->size, "Frame size WxH (default 960x540)");
+  ik->add_option("--seconds", ik_opt->seconds, "Length in seconds (default 8)");
+  ik->add_option("--fps", ik_opt->fps, "Frames per second (default 30)");
+  ik->add_flag("--no-video", ik_opt->no_video, "Only write the contact sheet (no ffmpeg needed)");
+  ik->add_flag("--json", ik_opt->json, "Print the measurements as JSON on stdout");
+
+  add_verb(app, verb, [opt, ik, ik_opt]() -> int {
+    if (ik->parsed()) return run_demo_ik(*ik_opt);
     render::DemoSettings settings;
-    int w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(opt->size.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X'))
-      return report_error(make_error("--size must look like 960x540, got '" + opt->size + "'"));
-    settings.width = w;
-    settings.height = h;
+    auto size = parse_size(opt->size);
+    if (!size) return report_error(size.error());
+    settings.width = size->first;
+    settings.height = size->second;
     settings.seconds = opt->seconds;
     settings.fps = opt->fps;
     settings.out_dir = opt->out;

@@ -294,6 +294,30 @@ TEST(Aim, InsideTheLimitsTheAxisPointsAtTheTargetWithinATenthOfADegree) {
   }
 }
 
+TEST(Aim, AnOffsetOriginConvergesOnNearTargets) {
+  // Eyes 9 cm ahead of the head joint, targets 20-40 cm from them: the fixed-point steps must
+  // bring the aim (from the moved origin) within 0.1 degree.
+  const Skeleton& s = humanoid();
+  const int head = joint(s, "head");
+  const ik::AimJoint chain[] = {{head, 1.0f}};
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int i = 0; i < 50; ++i) {
+    TestPose p(s);
+    ik::AimRequest r;
+    r.chain = chain;
+    r.offset = vec3(0.0f, 0.08f, 0.09f);
+    const vec3 eye = vec3(p.model[std::size_t(head)] * vec4(r.offset, 1.0f));
+    r.target = eye + (0.3f + 0.1f * u(rng)) * glm::normalize(vec3(0.6f * u(rng), 0.4f * u(rng), 1.0f));
+    ik::Pose v = p.view();
+    auto res = ik::solve_aim(v, r);
+    ASSERT_TRUE(res.has_value());
+    const mat4& hm = p.model[std::size_t(head)];
+    EXPECT_LT(angle_between(vec3(hm * vec4(0, 0, 1, 0)), r.target - vec3(hm * vec4(r.offset, 1.0f))), 0.1f * kDeg) << i;
+    EXPECT_LT(res->error, 0.1f * kDeg);
+  }
+}
+
 TEST(Aim, OutsideTheLimitsTheAimLandsExactlyOnTheLimit) {
   const Skeleton& s = humanoid();
   const int head = joint(s, "head");

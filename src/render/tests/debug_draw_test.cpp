@@ -358,14 +358,7 @@ constexpr int kW = 320;
 constexpr int kH = 240;
 const vec3 kClear(0.5f, 0.5f, 0.5f);  // grey: no channel dominates
 
-RenderOptions test_options() {
-  RenderOptions o;
-  o.width = kW;
-  o.height = kH;
-  o.clear_color = kClear;
-  o.grid = false;
-  return o;
-}
+RenderOptions test_options() { return test::plain_options(kW, kH, kClear); }
 
 vec2 project(const mat4& view_projection, const vec3& p) {
   const vec4 c = view_projection * vec4(p, 1.0f);

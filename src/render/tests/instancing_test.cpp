@@ -26,14 +26,7 @@ constexpr int kW = 480;
 constexpr int kH = 240;
 const vec3 kClear(0.10f, 0.80f, 0.15f);  // a green nothing in the scene has
 
-RenderOptions options() {
-  RenderOptions o;
-  o.width = kW;
-  o.height = kH;
-  o.clear_color = kClear;
-  o.grid = false;
-  return o;
-}
+RenderOptions options() { return test::plain_options(kW, kH, kClear); }
 
 bool is_background(const Image& im, int x, int y) {
   const std::uint8_t* p = &im.rgba8[(static_cast<std::size_t>(y) * im.width + x) * 4];

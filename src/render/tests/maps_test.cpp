@@ -373,7 +373,9 @@ TEST(OcclusionMaps, DarkenOnlyTheAmbientLightByStrength) {
       EXPECT_NEAR(lost_half, 0.5 * lost, 0.06 * lost);
       EXPECT_LT(lost, 0.4 * total);
       // Lambert modes: what is lost is the ambient term base x ambient (base 0.3).
-      if (mode != Shading::kPbr) EXPECT_NEAR(lost, 0.3 * ambient[c], 0.08 * 0.3 * ambient[c]);
+      if (mode != Shading::kPbr) {
+        EXPECT_NEAR(lost, 0.3 * ambient[c], 0.08 * 0.3 * ambient[c]);
+      }
     }
   }
 }

@@ -54,14 +54,7 @@ Silhouette silhouette(const Image& im) {
   return s;
 }
 
-RenderOptions test_options() {
-  RenderOptions o;
-  o.width = kW;
-  o.height = kH;
-  o.clear_color = kClear;
-  o.grid = false;
-  return o;
-}
+RenderOptions test_options() { return test::plain_options(kW, kH, kClear); }
 
 Camera rest_camera(const Asset& asset) {
   const auto model = rest_model_transforms(asset.skeleton);

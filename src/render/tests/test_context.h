@@ -4,12 +4,23 @@
 #include <gtest/gtest.h>
 
 #include "anima/render/context.h"
+#include "anima/render/renderer.h"
 
 namespace anima::render::test {
 
 inline HeadlessContext* shared_context() {
   static auto context = HeadlessContext::create();
   return context ? context->get() : nullptr;
+}
+
+// Offscreen options of the pixel tests: a size, a clear colour nothing in the scene has, no grid.
+inline RenderOptions plain_options(int width, int height, vec3 clear) {
+  RenderOptions o;
+  o.width = width;
+  o.height = height;
+  o.clear_color = clear;
+  o.grid = false;
+  return o;
 }
 
 }  // namespace anima::render::test

@@ -18,6 +18,15 @@
 #include "anima/core/file.h"
 #include "anima/core/test_support.h"
 
+#define STB_IMAGE_IMPLEMENTATION
+#define STB_IMAGE_STATIC
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wunused-function"
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wunused-but-set-variable"
+#include <stb_image.h>
+#pragma GCC diagnostic pop
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -198,6 +207,76 @@ TEST(Cli, DemoNeedsNoAssetsAndWritesItsContactSheet) {
   const auto [w, h] = png_size(tmp / "demo.png");
   EXPECT_GT(w, 320);  // several frames side by side
   EXPECT_GT(h, 0);
+  fs::remove_all(tmp);
+}
+
+TEST(Cli, DemoIkKeepsTheFeetOnTheGroundAndLooksAtAndReachesForTheTarget) {
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ik_" + std::to_string(::getpid()));
+  const ToolRun r = run_anima("demo ik --seconds 2 --size 320x180 --no-video --json --out " + quote(tmp.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"].get<int>(), 60);
+  // 1.4 m/s for 59 steps of 1/30 s.
+  EXPECT_NEAR(j["distance_m"].get<double>(), 1.4 * 59 / 30, 0.01);
+  // Planted feet (flat in the animation, about 37% of the foot-frames of a walk): soles on the
+  // terrain within 1 cm (measured 5.2 mm: the smoothing of a foot that lands on a slope).
+  EXPECT_GT(j["planted_foot_frames"].get<int>(), 30);
+  EXPECT_LT(j["max_foot_error_m"].get<double>(), 0.01);
+  // The head aims from the eyes at the target within a degree whenever the target is inside the
+  // limits (measured 0.06 degrees; it always is in the first 2 s).
+  EXPECT_EQ(j["aim_frames"].get<int>() + j["clamped_frames"].get<int>(), 60);
+  EXPECT_GT(j["aim_frames"].get<int>(), 50);
+  EXPECT_LT(j["max_aim_error_deg"].get<double>(), 1.0);
+  // The hand holds the target (full weight, on it within 1 mm) for part of the run (25 frames),
+  // not all of it: the target also flies out of reach and the weight fades.
+  EXPECT_GT(j["reach_frames"].get<int>(), 10);
+  EXPECT_LT(j["reach_frames"].get<int>(), 50);
+  EXPECT_LT(j["max_reach_error_m"].get<double>(), 0.001);
+  // The hills took the pelvis down (by 7.7 cm) for the lower foot.
+  EXPECT_LT(j["pelvis_drop_min_m"].get<double>(), -0.03);
+  EXPECT_EQ(j["video"].get<std::string>(), "");
+  const fs::path sheet = tmp / "demo_ik.png";
+  EXPECT_EQ(j["sheet"].get<std::string>(), sheet.string());
+
+  // The contact sheet: 12 frames of 80x45 in 4 columns and 3 rows with 2-pixel borders; every
+  // cell shows the terrain (green), the character's shirt (light blue) and is not flat.
+  int w = 0, h = 0, n = 0;
+  stbi_uc* pixels = stbi_load(sheet.c_str(), &w, &h, &n, 3);
+  ASSERT_NE(pixels, nullptr) << sheet;
+  EXPECT_EQ(w, 4 * 80 + 5 * 2);
+  EXPECT_EQ(h, 3 * 45 + 4 * 2);
+  for (int cell = 0; cell < 12 && w == 330 && h == 143; ++cell) {
+    const int x0 = 2 + (cell % 4) * 82, y0 = 2 + (cell / 4) * 47;
+    int green = 0, blue = 0;
+    double sum = 0.0, sum2 = 0.0;
+    for (int y = y0; y < y0 + 45; ++y)
+      for (int x = x0; x < x0 + 80; ++x) {
+        const stbi_uc* p = pixels + (static_cast<std::size_t>(y) * w + x) * 3;
+        green += p[1] > p[0] + 10 && p[1] > p[2] + 10;
+        blue += p[2] > p[0] + 40 && p[2] > p[1] + 10;
+        const double l = 0.3 * p[0] + 0.59 * p[1] + 0.11 * p[2];
+        sum += l;
+        sum2 += l * l;
+      }
+    const double mean = sum / (80 * 45), sd = std::sqrt(std::max(0.0, sum2 / (80 * 45) - mean * mean));
+    SCOPED_TRACE("cell " + std::to_string(cell));
+    EXPECT_GT(green, 80 * 45 / 4);  // 44-58% measured
+    EXPECT_GT(blue, 10);            // 33-56 pixels (the sky is grey-blue, not counted)
+    EXPECT_GT(sd, 5.0);             // 9-15 levels of luminance; a blank cell has 0
+  }
+  stbi_image_free(pixels);
+
+  // Help, and bad input: a message and exit 1, nothing written.
+  const ToolRun help = run_anima("demo ik --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("Examples"), std::string::npos);
+  const fs::path bad = tmp / "bad";
+  for (const char* args : {"--size 12x9", "--size 320", "--seconds 0", "--fps 0"}) {
+    const ToolRun e = run_anima(std::string("demo ik --no-video ") + args + " --out " + quote(bad.string()));
+    EXPECT_EQ(e.exit_code, 1) << args;
+    EXPECT_NE(e.err.find("anima: "), std::string::npos) << args << ": " << e.err;
+    EXPECT_FALSE(fs::exists(bad / "demo_ik.png")) << args;
+  }
   fs::remove_all(tmp);
 }
 

@@ -33,7 +33,9 @@ struct FootPlacementRequest {
   float max_raise = 0.3f;        // a foot is never lifted more than this above its animation
   float lift_start = 0.04f;      // alignment is full below this lift (ankle above its planted height)
   float lift_end = 0.15f;        // ... and gone above this one
-  float soften = 0.04f;          // two-bone soft extension
+  // Two-bone soft extension. Small: a walk's stance leg is nearly straight, and the soft zone
+  // leaves it short of the ground (0.04 left the procedural walk's feet 11 mm up, 0.01 7 mm).
+  float soften = 0.01f;
   float weight = 1.0f;
 };
 

@@ -102,7 +102,10 @@ struct AimRequest {
   vec3 target{0.0f};
   vec3 aim_axis{0.0f, 0.0f, 1.0f};  // in the aiming joint's local frame
   vec3 up_axis{0.0f, 1.0f, 0.0f};   // in the aiming joint's local frame (not parallel to aim_axis)
-  vec3 offset{0.0f};                // aim origin in the aiming joint's local frame (eyes, muzzle)
+  // Aim origin in the aiming joint's local frame (eyes, muzzle). Turning the joint moves it, so
+  // the solve iterates (up to 16 steps); a target closer than about the offset's length may not
+  // be reachable by any turn: check the result's error.
+  vec3 offset{0.0f};
   float min_yaw = -3.14159265f, max_yaw = 3.14159265f;  // radians; + turns toward cross(up, aim)
   float min_pitch = -1.57079633f, max_pitch = 1.57079633f;  // radians; + turns toward up
   float weight = 1.0f;

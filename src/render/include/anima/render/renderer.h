@@ -104,6 +104,21 @@ class SceneRenderer {
   Status set_wrinkle_masks(std::size_t mesh, std::span<const vec4> masks);  // vertex_count of them
   const RenderOptions& options() const { return options_; }
 
+  // One static mesh drawn with the scene (terrain, props): model-space triangles no joint moves,
+  // shaded like the asset's meshes in the default look (no maps) with base_color (linear) times
+  // the per-vertex colours (linear RGBA; empty: white). `normals` has one per vertex, or is
+  // empty for smooth normals computed here. Replaces the previous static mesh; empty positions
+  // remove it. Drawn after the asset's meshes and before the grid, once (not instanced), in
+  // wireframe when the meshes are; capture_vertices, scene_size and the grid ignore it. Without
+  // one, draw() is exactly what it was (the golden images). Uploads (allocates): setup time.
+  Status set_static_mesh(std::span<const vec3> positions, std::span<const vec3> normals,
+                         std::span<const vec4> colors, std::span<const std::uint32_t> indices,
+                         const vec4& base_color = vec4(1.0f), float roughness = 0.9f);
+  // New vertex colours for the static mesh (its vertex count of them), e.g. a shadow that follows
+  // a character: uploads into the existing buffer, no allocation.
+  Status set_static_mesh_colors(std::span<const vec4> colors);
+  std::size_t static_mesh_vertex_count() const;  // 0 without a static mesh
+
   // Overlay hook (debug drawing): called by every draw()/render() after the meshes and the grid
   // and before the skeleton overlay (which clears depth, so bones stay on top of the overlay),
   // with the offscreen (multisampled) framebuffer bound and the scene's depth buffer intact:
