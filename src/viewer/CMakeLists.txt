@@ -20,8 +20,11 @@ if(ANIMA_BUILD_TESTS)
                         anima_warnings)
   find_program(XVFB_RUN xvfb-run)
   if(XVFB_RUN)
+    # -noreset: Xvfb otherwise resets when its last client disconnects, and a viewer run that
+    # connects right after the previous one closed can find the display gone ("Failed to open
+    # display").
     add_test(NAME Viewer.ScreenshotUnderXvfb
-             COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" $<TARGET_FILE:viewer_test>)
+             COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24 -noreset" $<TARGET_FILE:viewer_test>)
   else()
     add_test(NAME Viewer.ScreenshotUnderXvfb COMMAND viewer_test)
   endif()
