@@ -7,14 +7,12 @@
 #include <system_error>
 #include <vector>
 
-#include "anima/core/progress.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
-#include "anima/io/png.h"
 #include "anima/render/image.h"
 #include "anima/mixer/controller.h"
 #include "anima/render/renderer.h"
-#include "anima/render/video.h"
+#include "demo_frames.h"
 
 namespace anima::render {
 
@@ -90,36 +88,15 @@ Result<DemoOutputs> render_demo(const Asset& asset, const DemoSettings& settings
   options.width = settings.width;
   options.height = settings.height;
   ANIMA_TRY(auto renderer, SceneRenderer::create(*context, asset, options));
-  std::optional<VideoWriter> video;
-  if (settings.video) {
-    ANIMA_TRY(VideoWriter writer, VideoWriter::open(outputs.video, settings.width, settings.height, settings.fps));
-    video.emplace(std::move(writer));
-  }
-  const int sheet_count = std::min(settings.sheet_frames, frames);
-  std::vector<Image> sheet_frames;
-  sheet_frames.reserve(static_cast<std::size_t>(sheet_count));
-  int next_sheet = 0;
-  auto sheet_frame_index = [&](int k) {
-    return sheet_count <= 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(k) * (frames - 1) / (sheet_count - 1)));
-  };
+  ANIMA_TRY(DemoFrameSink sink, DemoFrameSink::open(outputs.video, settings.width, settings.height, settings.fps, frames,
+                                                   settings.sheet_frames, settings.progress ? "demo: rendering frames" : nullptr));
   Image frame;
-  std::optional<Progress> progress;
-  if (settings.progress) progress.emplace("demo: rendering frames", static_cast<std::size_t>(frames));
   for (int f = 0; f < frames; ++f) {
     ANIMA_CHECK(renderer->set_pose(std::span<const mat4>(models.data() + static_cast<std::size_t>(f) * joints, joints)));
     ANIMA_CHECK(renderer->render(cameras[static_cast<std::size_t>(f)], frame));
-    if (video) ANIMA_CHECK(video->write(frame));
-    while (next_sheet < sheet_count && sheet_frame_index(next_sheet) == f) {
-      sheet_frames.push_back(frame);
-      ++next_sheet;
-    }
-    if (progress) progress->step(static_cast<std::size_t>(f + 1));
+    ANIMA_CHECK(sink.add(frame));
   }
-  if (progress) progress->finish();
-  if (video) ANIMA_CHECK(video->finish());
-  const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(sheet_count * 4.0 / 3.0))));
-  ANIMA_TRY(Image sheet, make_contact_sheet(sheet_frames, std::min(columns, sheet_count)));
-  ANIMA_CHECK(io::write_png(sheet, outputs.sheet));
+  ANIMA_CHECK(sink.finish(outputs.sheet));
   return outputs;
 }
 

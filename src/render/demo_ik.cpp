@@ -10,18 +10,16 @@
 #include <system_error>
 #include <vector>
 
-#include "anima/core/progress.h"
 #include "anima/ik/foot_placement.h"
 #include "anima/ik/ground.h"
 #include "anima/ik/ik.h"
-#include "anima/io/png.h"
 #include "anima/mixer/controller.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
 #include "anima/render/debug_draw.h"
 #include "anima/render/image.h"
 #include "anima/render/renderer.h"
-#include "anima/render/video.h"
+#include "demo_frames.h"
 
 namespace anima::render {
 namespace {
@@ -404,21 +402,9 @@ Result<IkDemoOutputs> render_ik_demo(const Asset& asset, const IkDemoSettings& s
     if (Status s = lines->draw(target_lines, view_projection, LineStyle{false, 2.5f}); !s) overlay_status = s;
   });
 
-  std::optional<VideoWriter> video;
-  if (settings.video) {
-    ANIMA_TRY(VideoWriter writer, VideoWriter::open(outputs.video, settings.width, settings.height, settings.fps));
-    video.emplace(std::move(writer));
-  }
-  const int sheet_count = std::min(settings.sheet_frames, frames);
-  std::vector<Image> sheet_frames;
-  sheet_frames.reserve(static_cast<std::size_t>(sheet_count));
-  int next_sheet = 0;
-  auto sheet_frame_index = [&](int k) {
-    return sheet_count <= 1 ? 0 : static_cast<int>(std::lround(static_cast<double>(k) * (frames - 1) / (sheet_count - 1)));
-  };
+  ANIMA_TRY(DemoFrameSink sink, DemoFrameSink::open(outputs.video, settings.width, settings.height, settings.fps, frames,
+                                                   settings.sheet_frames, settings.progress ? "demo ik: rendering frames" : nullptr));
   Image frame;
-  std::optional<Progress> progress;
-  if (settings.progress) progress.emplace("demo ik: rendering frames", static_cast<std::size_t>(frames));
   const vec4 target_color(1.0f, 0.55f, 0.0f, 1.0f), sight_color(0.2f, 0.85f, 1.0f, 0.55f);
   for (int f = 0; f < frames; ++f) {
     const FrameExtras& e = extras[static_cast<std::size_t>(f)];
@@ -441,18 +427,9 @@ Result<IkDemoOutputs> render_ik_demo(const Asset& asset, const IkDemoSettings& s
     ANIMA_CHECK(renderer->set_pose(std::span<const mat4>(models.data() + static_cast<std::size_t>(f) * joints, joints)));
     ANIMA_CHECK(renderer->render(cameras[static_cast<std::size_t>(f)], frame));
     ANIMA_CHECK(overlay_status);
-    if (video) ANIMA_CHECK(video->write(frame));
-    while (next_sheet < sheet_count && sheet_frame_index(next_sheet) == f) {
-      sheet_frames.push_back(frame);
-      ++next_sheet;
-    }
-    if (progress) progress->step(static_cast<std::size_t>(f + 1));
+    ANIMA_CHECK(sink.add(frame));
   }
-  if (progress) progress->finish();
-  if (video) ANIMA_CHECK(video->finish());
-  const int columns = std::max(1, static_cast<int>(std::ceil(std::sqrt(sheet_count * 4.0 / 3.0))));
-  ANIMA_TRY(Image sheet, make_contact_sheet(sheet_frames, std::min(columns, sheet_count)));
-  ANIMA_CHECK(io::write_png(sheet, outputs.sheet));
+  ANIMA_CHECK(sink.finish(outputs.sheet));
   return outputs;
 }
 

@@ -1,0 +1,36 @@
+#pragma once
+// Where a demo's rendered frames go (internal to the render module): the MP4 (optional), the
+// evenly spaced frames of the contact sheet, and progress output. Shared by `anima demo` and
+// `anima demo ik`.
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "anima/core/progress.h"
+#include "anima/core/result.h"
+#include "anima/render/image.h"
+#include "anima/render/video.h"
+
+namespace anima::render {
+
+class DemoFrameSink {
+ public:
+  // `video` empty: no video. `progress_label` null: no progress output.
+  static Result<DemoFrameSink> open(const std::filesystem::path& video, int width, int height, int fps, int frames,
+                                    int sheet_frames, const char* progress_label);
+  // The next frame, in order.
+  Status add(const Image& frame);
+  // Closes the video and writes the contact sheet (about 4:3 in cells) to `sheet`.
+  Status finish(const std::filesystem::path& sheet);
+
+ private:
+  int frames_ = 0, sheet_count_ = 0, next_frame_ = 0, next_sheet_ = 0;
+  std::optional<VideoWriter> video_;
+  const char* progress_label_ = nullptr;
+  std::optional<Progress> progress_;  // made at the first frame (a moved Progress would report twice)
+  std::vector<Image> sheet_frames_;
+
+  int sheet_frame_index(int k) const;
+};
+
+}  // namespace anima::render
