@@ -17,16 +17,7 @@
 namespace anima::render {
 
 Result<DemoOutputs> render_demo(const Asset& asset, const DemoSettings& settings) {
-  if (settings.width < 16 || settings.height < 16 || settings.width > 4096 || settings.height > 4096)
-    return make_error("demo size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                      " is out of range (16..4096)");
-  if (!(settings.seconds >= 0.5f && settings.seconds <= 120.0f)) {
-    char text[64];
-    std::snprintf(text, sizeof text, "demo length %g s is out of range (0.5..120)", static_cast<double>(settings.seconds));
-    return make_error(text);
-  }
-  if (settings.fps < 1 || settings.fps > 120) return make_error("demo fps must be 1..120");
-  if (settings.sheet_frames < 1 || settings.sheet_frames > 100) return make_error("sheet frames must be 1..100");
+  ANIMA_CHECK(check_demo_settings(settings.width, settings.height, settings.seconds, settings.fps, settings.sheet_frames));
   const int walk = asset.find_clip("walk");
   const int run = asset.find_clip("run");
   if (walk < 0 || run < 0)

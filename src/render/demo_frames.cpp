@@ -2,10 +2,25 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "anima/io/png.h"
 
 namespace anima::render {
+
+Status check_demo_settings(int width, int height, float seconds, int fps, int sheet_frames) {
+  if (width < 16 || height < 16 || width > 4096 || height > 4096)
+    return make_error("demo size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (16..4096)");
+  if (!(seconds >= 0.5f && seconds <= 120.0f)) {
+    char text[64];
+    std::snprintf(text, sizeof text, "demo length %g s is out of range (0.5..120)", static_cast<double>(seconds));
+    return make_error(text);
+  }
+  if (fps < 1 || fps > 120) return make_error("demo fps must be 1..120");
+  if (sheet_frames < 1 || sheet_frames > 100) return make_error("sheet frames must be 1..100");
+  return ok();
+}
 
 Result<DemoFrameSink> DemoFrameSink::open(const std::filesystem::path& video, int width, int height, int fps, int frames,
                                           int sheet_frames, const char* progress_label) {

@@ -1,7 +1,7 @@
 #pragma once
-// Where a demo's rendered frames go (internal to the render module): the MP4 (optional), the
-// evenly spaced frames of the contact sheet, and progress output. Shared by `anima demo` and
-// `anima demo ik`.
+// Shared by `anima demo` and `anima demo ik` (internal to the render module): the ranges of
+// their settings, and where their rendered frames go (the MP4, if any, the evenly spaced frames
+// of the contact sheet, progress output).
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -12,6 +12,9 @@
 #include "anima/render/video.h"
 
 namespace anima::render {
+
+// The ranges every demo accepts: size 16..4096, 0.5..120 s, 1..120 fps, 1..100 sheet frames.
+Status check_demo_settings(int width, int height, float seconds, int fps, int sheet_frames);
 
 class DemoFrameSink {
  public:

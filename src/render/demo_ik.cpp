@@ -169,16 +169,7 @@ vec3 position(std::span<const mat4> model, int j) { return vec3(model[static_cas
 }  // namespace
 
 Result<IkDemoOutputs> render_ik_demo(const Asset& asset, const IkDemoSettings& settings) {
-  if (settings.width < 16 || settings.height < 16 || settings.width > 4096 || settings.height > 4096)
-    return make_error("demo size " + std::to_string(settings.width) + "x" + std::to_string(settings.height) +
-                      " is out of range (16..4096)");
-  if (!(settings.seconds >= 0.5f && settings.seconds <= 120.0f)) {
-    char text[64];
-    std::snprintf(text, sizeof text, "demo length %g s is out of range (0.5..120)", static_cast<double>(settings.seconds));
-    return make_error(text);
-  }
-  if (settings.fps < 1 || settings.fps > 120) return make_error("demo fps must be 1..120");
-  if (settings.sheet_frames < 1 || settings.sheet_frames > 100) return make_error("sheet frames must be 1..100");
+  ANIMA_CHECK(check_demo_settings(settings.width, settings.height, settings.seconds, settings.fps, settings.sheet_frames));
   if (!(settings.reach_fade_s >= 0.0f && settings.reach_fade_s <= 10.0f)) return make_error("reach fade must be 0..10 s");
   const int walk = asset.find_clip("walk");
   if (walk < 0) return make_error("the demo character has no 'walk' clip", {}, asset.source);
