@@ -1,7 +1,7 @@
 // What the IK solvers share: pose checks, model-space rotations of joints, subtree updates,
 // joint limits (swing-twist decomposition).
 #include <algorithm>
-#include <bitset>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -108,14 +108,18 @@ quat rotation_of(const mat4& m) {
 }
 
 void update_subtree(Pose& pose, int first) {
+  // Parents come before children, so one pass in index order finds the subtree. dirty[] needs no
+  // clearing: every entry from `first` on is written before any child reads it.
   const auto parents = pose.skeleton->parents();
-  const std::size_t n = parents.size();
-  std::bitset<Skeleton::kMaxJoints> dirty;
-  for (std::size_t j = static_cast<std::size_t>(first); j < n; ++j) {
+  const std::size_t n = parents.size(), f = static_cast<std::size_t>(first);
+  std::array<bool, Skeleton::kMaxJoints> dirty;
+  dirty[f] = true;
+  const int p0 = parents[f];
+  detail::model_of(p0 < 0 ? pose.root : pose.model[static_cast<std::size_t>(p0)], pose.local[f], pose.model[f]);
+  for (std::size_t j = f + 1; j < n; ++j) {
     const int p = parents[j];
-    if (j != static_cast<std::size_t>(first) && (p < first || !dirty[static_cast<std::size_t>(p)])) continue;
-    dirty[j] = true;
-    pose.model[j] = (p < 0 ? pose.root : pose.model[static_cast<std::size_t>(p)]) * pose.local[j].to_matrix();
+    dirty[j] = p >= first && dirty[static_cast<std::size_t>(p)];
+    if (dirty[j]) detail::model_of(pose.model[static_cast<std::size_t>(p)], pose.local[j], pose.model[j]);
   }
 }
 
@@ -150,12 +154,6 @@ quat parent_rotation(const Pose& pose, int joint) {
   return rotation_of(p < 0 ? pose.root : pose.model[static_cast<std::size_t>(p)]);
 }
 
-void rotate_joint(Pose& pose, int joint, const quat& delta) {
-  const quat qp = parent_rotation(pose, joint);
-  Transform& l = pose.local[static_cast<std::size_t>(joint)];
-  l.rotation = glm::normalize(glm::conjugate(qp) * delta * qp * l.rotation);
-}
-
 void update_path(Pose& pose, int from, int to) {
   std::array<int, Skeleton::kMaxJoints> path;
   std::size_t count = 0;
@@ -166,7 +164,7 @@ void update_path(Pose& pose, int from, int to) {
   for (std::size_t i = count; i-- > 0;) {
     const auto j = static_cast<std::size_t>(path[i]);
     const int p = pose.skeleton->parent(j);
-    pose.model[j] = (p < 0 ? pose.root : pose.model[static_cast<std::size_t>(p)]) * pose.local[j].to_matrix();
+    model_of(p < 0 ? pose.root : pose.model[static_cast<std::size_t>(p)], pose.local[j], pose.model[j]);
   }
 }
 

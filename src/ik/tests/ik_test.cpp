@@ -217,6 +217,40 @@ TEST(TwoBone, SoftExtensionApproachesFullReachSmoothlyAndStretchReaches) {
   }
 }
 
+TEST(TwoBone, AGivenMidAxisIsTheOnlyAxisTheKneeTurnsAbout) {
+  // A hinge given in the knee's own frame: the solve may bend the knee about it and nothing else,
+  // from a straight leg and from a bent one, under a scaled, turned root (a centimetre rig).
+  const Skeleton& s = humanoid();
+  const int hip = joint(s, "upper_leg_l"), knee = joint(s, "lower_leg_l"), ankle = joint(s, "foot_l");
+  const mat4 root = glm::scale(glm::rotate(mat4(1.0f), 0.7f, vec3(0.0f, 1.0f, 0.0f)), vec3(100.0f));
+  const vec3 hinge = glm::normalize(vec3(1.0f, 0.0f, 0.2f));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  int reached = 0;
+  for (int i = 0; i < 100; ++i) {
+    TestPose p(s, root);
+    if (i % 2 == 1) {  // start bent about the hinge
+      p.local[std::size_t(knee)].rotation = p.local[std::size_t(knee)].rotation * glm::angleAxis(0.6f, hinge);
+      p.refresh();
+    }
+    const quat before = p.local[std::size_t(knee)].rotation;
+    const float reach = glm::length(p.pos(knee) - p.pos(hip)) + glm::length(p.pos(ankle) - p.pos(knee));
+    ik::TwoBoneRequest r;
+    r.root = hip, r.mid = knee, r.tip = ankle, r.mid_axis = hinge;
+    r.target = p.pos(hip) + glm::normalize(vec3(u(rng), -1.5f, u(rng))) * reach * (0.3f + 0.65f * (u(rng) * 0.5f + 0.5f));
+    r.pole = p.pos(hip) + vec3(0.0f, 0.0f, 200.0f);
+    ik::Pose v = p.view();
+    auto res = ik::solve_two_bone(v, r);
+    ASSERT_TRUE(res.has_value());
+    reached += res->reached;
+    EXPECT_LE(res->distance, 1e-5f * reach) << "target " << i;
+    const quat turn = glm::conjugate(before) * p.local[std::size_t(knee)].rotation;  // in the knee's frame
+    const vec3 v3(turn.x, turn.y, turn.z);
+    EXPECT_LT(glm::length(v3 - hinge * glm::dot(v3, hinge)), 1e-5f) << "target " << i;
+  }
+  EXPECT_EQ(reached, 100);
+}
+
 TEST(TwoBone, WeightBlendsFromTheInputPoseAndZeroLeavesItAlone) {
   const Skeleton& s = humanoid();
   const int hip = joint(s, "upper_leg_l"), knee = joint(s, "lower_leg_l"), ankle = joint(s, "foot_l");
