@@ -15,3 +15,11 @@ endif()
 if(ANIMA_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()
+
+# Bullet (libbullet-dev, single precision): CMake's own FindBullet module; Debian's BulletConfig is
+# broken (see ../shared/docs/STACK.md). Wrapped as one imported target with system includes so
+# Bullet's headers do not trip our warnings. Only physics_bullet links it.
+find_package(Bullet REQUIRED MODULE)
+add_library(anima_bullet INTERFACE)
+target_include_directories(anima_bullet SYSTEM INTERFACE ${BULLET_INCLUDE_DIRS})
+target_link_libraries(anima_bullet INTERFACE ${BULLET_LIBRARIES})

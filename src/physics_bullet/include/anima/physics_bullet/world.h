@@ -1,0 +1,68 @@
+#pragma once
+// A rigid-body world on Bullet with a fixed step: static and dynamic boxes, spheres, capsules
+// and planes in anima's types, stepped deterministically (equal inputs in equal order give
+// bit-identical states), with the states of the last two steps kept for render interpolation.
+// Bullet stays behind this header (pimpl): users include no Bullet header.
+#include <memory>
+
+#include "anima/core/math.h"
+#include "anima/core/result.h"
+#include "anima/physics/particles.h"  // Material
+#include "anima/physics/shapes.h"
+
+namespace anima::physics {
+
+struct WorldSettings {
+  vec3 gravity{0.0f, -9.81f, 0.0f};
+  float step = 1.0f / 60.0f;   // seconds per fixed step
+  // Bullet steps per fixed step: fast impacts penetrate up to one substep's travel before the
+  // contact pushes back (a 1 m drop: about 3 cm at 1, under 1 cm at 4).
+  int substeps = 1;
+  int solver_iterations = 10;  // sequential-impulse iterations per step
+};
+
+struct BodyState {
+  vec3 position{0.0f};  // of the body's center (a box's center, a capsule's segment midpoint)
+  quat rotation{1.0f, 0.0f, 0.0f, 0.0f};
+  vec3 linear_velocity{0.0f};
+  vec3 angular_velocity{0.0f};
+};
+
+class World {
+ public:
+  // Fails for a non-positive or non-finite step, fewer than 1 substep or solver iteration, bad
+  // gravity.
+  static Result<World> create(const WorldSettings& settings = {});
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+  ~World();
+
+  // Bodies; mass 0 makes a static body. Each returns the body's index (or an error for
+  // degenerate sizes, negative or non-finite masses).
+  Result<int> add_plane(const Plane& plane, const Material& material = {});
+  Result<int> add_box(const Obb& box, float mass, const Material& material = {});
+  Result<int> add_sphere(const Sphere& sphere, float mass, const Material& material = {});
+  // Along the segment a-b.
+  Result<int> add_capsule(const Capsule& capsule, float mass, const Material& material = {});
+
+  // One fixed step of settings().step seconds (settings().substeps Bullet steps).
+  Status step();
+
+  std::size_t body_count() const;
+  BodyState state(int body) const;
+  // Between the state before the last step (alpha 0) and after it (alpha 1).
+  BodyState interpolated(int body, float alpha) const;
+  float mass(int body) const;
+  void set_velocity(int body, const vec3& linear, const vec3& angular);
+  void apply_impulse(int body, const vec3& impulse, const vec3& world_point);
+  // Kinetic energy of all dynamic bodies (J).
+  float kinetic_energy() const;
+  const WorldSettings& settings() const;
+
+ private:
+  struct Impl;
+  explicit World(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace anima::physics
