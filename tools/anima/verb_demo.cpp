@@ -28,17 +28,28 @@ Result<std::pair<int, int>> parse_size(const std::string& size) {
   return std::pair{w, h};
 }
 
-struct IkOptions {
+// What every demo takes: where, how big, how long, and whether to film.
+struct FilmOptions {
   std::string out = "out", size = "960x540";
-  float seconds = 8.0f;
+  float seconds = 6.0f;
   int fps = 30;
-  bool no_video = false, json = false;
+  bool no_video = false;
 };
 
-int run_demo_ik(const IkOptions& opt) {
-  render::IkDemoSettings settings;
+void add_film_options(CLI::App* verb, FilmOptions& opt) {
+  verb->add_option("--out", opt.out, "Output folder (default out/; created when missing)");
+  verb->add_option("--size", opt.size, "Frame size WxH (default 960x540)");
+  verb->add_option("--seconds", opt.seconds, "Length in seconds (default " + std::to_string(int(opt.seconds)) + ")");
+  verb->add_option("--fps", opt.fps, "Frames per second (default 30)");
+  verb->add_flag("--no-video", opt.no_video, "Only write the contact sheet (no ffmpeg needed)");
+}
+
+// Copies the options into a demo's settings (render::DemoSettings, IkDemoSettings: the same
+// fields); a usage error for a bad --size, or when a video is asked for and ffmpeg is missing.
+template <class Settings>
+Status apply_film_options(const FilmOptions& opt, Settings& settings) {
   auto size = parse_size(opt.size);
-  if (!size) return report_error(size.error());
+  if (!size) return size.error();
   settings.width = size->first;
   settings.height = size->second;
   settings.seconds = opt.seconds;
@@ -47,7 +58,18 @@ int run_demo_ik(const IkOptions& opt) {
   settings.video = !opt.no_video;
   if (settings.video)
     if (auto ffmpeg = render::find_ffmpeg(); !ffmpeg)
-      return report_error(make_error(ffmpeg.error().what + " (or pass --no-video)", ffmpeg.error().where));
+      return make_error(ffmpeg.error().what + " (or pass --no-video)", ffmpeg.error().where);
+  return ok();
+}
+
+struct IkOptions {
+  FilmOptions film{"out", "960x540", 8.0f, 30, false};
+  bool json = false;
+};
+
+int run_demo_ik(const IkOptions& opt) {
+  render::IkDemoSettings settings;
+  if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
   const auto start = std::chrono::steady_clock::now();
   auto asset = procedural::make_humanoid();
   if (!asset) return report_error(asset.error());
@@ -86,13 +108,7 @@ int run_demo_ik(const IkOptions& opt) {
 }  // namespace
 
 void add_demo_verb(CLI::App& app) {
-  struct Options {
-    std::string out = "out", size = "960x540";
-    float seconds = 6.0f;
-    int fps = 30;
-    bool no_video = false;
-  };
-  auto opt = std::make_shared<Options>();
+  auto opt = std::make_shared<FilmOptions>();
   CLI::App* verb = app.add_subcommand("demo", "Render the built-in demo: a procedural character walks, then runs");
   verb->footer(
       "Builds the procedural humanoid (no asset files), crossfades its walk into its run halfway through\n"
@@ -103,11 +119,7 @@ void add_demo_verb(CLI::App& app) {
       "  anima demo --out /tmp/demo --size 640x360 --seconds 4\n"
       "  anima demo --no-video\n"
       "  anima demo ik               (the IK demo: see anima demo ik --help)");
-  verb->add_option("--out", opt->out, "Output folder (default out/; created when missing)");
-  verb->add_option("--size", opt->size, "Frame size WxH (default 960x540)");
-  verb->add_option("--seconds", opt->seconds, "Length in seconds (default 6)");
-  verb->add_option("--fps", opt->fps, "Frames per second (default 30)");
-  verb->add_flag("--no-video", opt->no_video, "Only write the contact sheet (no ffmpeg needed)");
+  add_film_options(verb, *opt);
 
   // `anima demo ik`: a subcommand of demo. Only demo is in the verb registry; its callback
   // hands over when ik was given (both count as parsed then).
@@ -126,27 +138,13 @@ void add_demo_verb(CLI::App& app) {
       "  anima demo ik\n"
       "  anima demo ik --out /tmp/ik --size 640x360 --seconds 4\n"
       "  anima demo ik --seconds 2 --size 320x180 --no-video --json");
-  ik->add_option("--out", ik_opt->out, "Output folder (default out/; created when missing)");
-  ik->add_option("--size", ik_opt->size, "Frame size WxH (default 960x540)");
-  ik->add_option("--seconds", ik_opt->seconds, "Length in seconds (default 8)");
-  ik->add_option("--fps", ik_opt->fps, "Frames per second (default 30)");
-  ik->add_flag("--no-video", ik_opt->no_video, "Only write the contact sheet (no ffmpeg needed)");
+  add_film_options(ik, ik_opt->film);
   ik->add_flag("--json", ik_opt->json, "Print the measurements as JSON on stdout");
 
   add_verb(app, verb, [opt, ik, ik_opt]() -> int {
     if (ik->parsed()) return run_demo_ik(*ik_opt);
     render::DemoSettings settings;
-    auto size = parse_size(opt->size);
-    if (!size) return report_error(size.error());
-    settings.width = size->first;
-    settings.height = size->second;
-    settings.seconds = opt->seconds;
-    settings.fps = opt->fps;
-    settings.out_dir = opt->out;
-    settings.video = !opt->no_video;
-    if (settings.video)
-      if (auto ffmpeg = render::find_ffmpeg(); !ffmpeg)
-        return report_error(make_error(ffmpeg.error().what + " (or pass --no-video)", ffmpeg.error().where));
+    if (auto applied = apply_film_options(*opt, settings); !applied) return report_error(applied.error());
     const auto start = std::chrono::steady_clock::now();
     auto asset = procedural::make_humanoid();
     if (!asset) return report_error(asset.error());
