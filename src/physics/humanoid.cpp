@@ -220,6 +220,7 @@ Result<HumanoidMap> map_humanoid(const Skeleton& sk, const PartOverrides& overri
   for (int j = chest; j >= 0 && j != pelvis; j = sk.parent(std::size_t(j)))
     if (sk.parent(std::size_t(j)) == pelvis && j != chest) spine = j;
 
+  map.forward = forward;
   auto set = [&](BodyPart p, int j) { map.joint[static_cast<std::size_t>(p)] = j; };
   set(BodyPart::kPelvis, pelvis);
   set(BodyPart::kSpine, spine);

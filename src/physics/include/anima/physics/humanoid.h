@@ -25,6 +25,7 @@
 #include <utility>
 #include <vector>
 
+#include "anima/core/math.h"
 #include "anima/core/result.h"
 #include "anima/skeleton/skeleton.h"
 
@@ -47,6 +48,8 @@ BodyPart body_part_from_name(std::string_view name);
 
 struct HumanoidMap {
   std::array<int, kBodyPartCount> joint;  // -1 where the skeleton has no such part (the spine)
+  vec3 up{0.0f, 1.0f, 0.0f};
+  vec3 forward{0.0f, 0.0f, 1.0f};  // horizontal, unit: where the toes point (left = up x forward)
   int joint_of(BodyPart p) const { return joint[static_cast<std::size_t>(p)]; }
   // The body part a joint is, or kCount.
   BodyPart part_of(int joint) const;
