@@ -38,5 +38,6 @@ void add_render_verb(CLI::App& app);
 void add_demo_verb(CLI::App& app);
 void add_compress_verb(CLI::App& app);
 void add_view_verb(CLI::App& app);
+void add_ragdoll_verb(CLI::App& app);
 
 }  // namespace anima::tool

@@ -72,7 +72,7 @@ void expect_clean_failure(const ToolRun& r, const std::string& file) {
 }
 
 TEST(Cli, EveryVerbHasHelp) {
-  for (const char* verb : {"info", "pose", "convert", "render", "demo", "compress"}) {
+  for (const char* verb : {"info", "pose", "convert", "render", "demo", "compress", "ragdoll"}) {
     const ToolRun r = run_anima(std::string(verb) + " --help");
     EXPECT_EQ(r.exit_code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
@@ -278,6 +278,72 @@ TEST(Cli, DemoIkKeepsTheFeetOnTheGroundAndLooksAtAndReachesForTheTarget) {
     EXPECT_FALSE(fs::exists(bad / "demo_ik.png")) << args;
   }
   fs::remove_all(tmp);
+}
+
+TEST(Cli, RagdollJsonListsBodiesAndJointsOfAHumanoid) {
+  const ToolRun r = run_anima("ragdoll --procedural --mass 80 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["bodies"].size(), 16u);
+  ASSERT_EQ(j["joints"].size(), 15u);
+  double mass = 0.0;
+  int capsules = 0;
+  for (const auto& b : j["bodies"]) {
+    mass += b["mass"].get<double>();
+    const bool capsule = b["shape"] == "capsule";
+    capsules += capsule;
+    EXPECT_EQ(b["size"].size(), capsule ? 2u : 3u);
+    EXPECT_GT(b["vertices"].get<int>(), 0);  // fitted to the skin
+  }
+  EXPECT_NEAR(mass, 80.0, 1e-2);
+  EXPECT_EQ(capsules, 9);  // 8 limb segments + the head
+  int hinges = 0;
+  for (const auto& jt : j["joints"]) {
+    if (jt["type"] == "hinge") {
+      ++hinges;
+      EXPECT_TRUE(jt["child"] == "lower_leg_l" || jt["child"] == "lower_leg_r" || jt["child"] == "lower_arm_l" || jt["child"] == "lower_arm_r") << jt.dump();
+      EXPECT_GT(jt["limits"]["max_deg"].get<double>(), 90.0);
+    } else {
+      EXPECT_EQ(jt["type"], "cone_twist");
+      EXPECT_GT(jt["limits"]["swing1_deg"].get<double>(), 0.0);
+    }
+  }
+  EXPECT_EQ(hinges, 4);
+  EXPECT_EQ(j["bodies"][0]["bone"], "hips");
+  EXPECT_EQ(j["bodies"][0]["part"], "pelvis");
+}
+
+TEST(Cli, RagdollOfImportedRigsAndItsErrors) {
+  auto dir = anima::test::assets_dir();
+  if (!dir) GTEST_SKIP() << "sample assets not found (ANIMA_ASSETS_DIR)";
+  // CesiumMan's joints are node_N: found by their place in the hierarchy.
+  ToolRun r = run_anima("ragdoll " + quote((*dir / "gltf" / "CesiumMan.gltf").string()) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["bodies"].size(), 16u);
+  EXPECT_EQ(j["bodies"][0]["bone"], "node_2");
+  // A parts file overrides a part; a bad one is a clear error.
+  const fs::path parts = fs::temp_directory_path() / ("anima_parts_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(parts) << R"({"head": "Neck"})";
+  r = run_anima("ragdoll " + quote((*dir / "fbx" / "pab" / "skeleton.fbx").string()) + " --parts " + quote(parts.string()) + " --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  bool neck_head = false;
+  for (const auto& b : j["bodies"]) neck_head |= b["part"] == "head" && b["bone"] == "Neck";
+  EXPECT_TRUE(neck_head);
+  std::ofstream(parts) << R"({"head": "Skull"})";
+  r = run_anima("ragdoll " + quote((*dir / "fbx" / "pab" / "skeleton.fbx").string()) + " --parts " + quote(parts.string()));
+  expect_clean_failure(r, "skeleton.fbx");
+  EXPECT_NE(r.err.find("no joint named 'Skull'"), std::string::npos) << r.err;
+  std::ofstream(parts) << "{not json";
+  r = run_anima("ragdoll --procedural --parts " + quote(parts.string()));
+  expect_clean_failure(r, parts.string());
+  fs::remove(parts);
+  // Not a humanoid: says so.
+  r = run_anima("ragdoll " + quote((*dir / "x" / "anim_test.x").string()));
+  expect_clean_failure(r, "anim_test.x");
+  EXPECT_NE(r.err.find("not a humanoid skeleton"), std::string::npos) << r.err;
+  EXPECT_NE(run_anima("ragdoll").exit_code, 0);
 }
 
 TEST(Cli, CompressReportsARatioWithinTheBound) {
