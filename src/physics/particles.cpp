@@ -246,7 +246,7 @@ void ParticleSystem::substep(float h, float kinematic_t) {
 
 void ParticleSystem::collide(std::size_t i) {
   const float r = radius_[i];
-  auto resolve = [&](const Penetration& p, const Material& m) {
+  auto resolve = [&](const Penetration& p, const PhysicsMaterial& m) {
     if (!(p.depth > 0.0f)) return;
     Contact& c = contact_[i];
     if (!c.active) {

@@ -216,8 +216,14 @@ Result<RagdollDesc> build_ragdoll_desc(const Skeleton& sk, std::span<const Skinn
       const vec3 dir = b.part == BodyPart::kHead ? up : glm::normalize(start - from);
       end = start + dir * (b.part == BodyPart::kHead ? 0.12f * height : 0.35f * glm::distance(start, from));
     }
-    const vec3 u = glm::normalize(end - start);
+    vec3 u = glm::normalize(end - start);
     const float bone = glm::distance(start, end);
+    if (b.part == BodyPart::kFootL || b.part == BodyPart::kFootR) {
+      // Feet lie flat: the box along the foot's horizontal direction, so that its sole is the
+      // ground the foot stands on (a box along the ankle-to-toe bone pokes below it).
+      const vec3 flat = u - up * glm::dot(u, up);
+      if (glm::length(flat) > 0.2f) u = glm::normalize(flat);
+    }
     // The cross-section axes: the points' principal direction across the bone, else forward.
     vec3 across = forward;
     const auto& pts = points[bi];

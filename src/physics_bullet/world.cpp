@@ -33,13 +33,33 @@ struct World::Impl {
   std::vector<std::unique_ptr<btDefaultMotionState>> motion_states;
   std::vector<std::unique_ptr<btRigidBody>> bodies;
   std::vector<BodyState> previous;  // before the last step
+  std::vector<std::unique_ptr<btTypedConstraint>> joints;
 
   ~Impl() {
+    for (auto& j : joints) world.removeConstraint(j.get());
     for (auto& b : bodies) world.removeRigidBody(b.get());
   }
 
+  Status check_pair(int a, int b) const {
+    const auto n = static_cast<int>(bodies.size());
+    if (a < 0 || b < 0 || a >= n || b >= n || a == b)
+      return make_error("physics world: a joint needs two different bodies of the " + std::to_string(n) + " (got " +
+                        std::to_string(a) + " and " + std::to_string(b) + ")");
+    return ok();
+  }
+  // The joint frame in a body's local space.
+  btTransform local_frame(int body, const vec3& pivot, const mat3& frame) const {
+    const btTransform world_frame(bt(glm::normalize(glm::quat_cast(frame))), bt(pivot));
+    return bodies[std::size_t(body)]->getWorldTransform().inverse() * world_frame;
+  }
+  int add_joint(std::unique_ptr<btTypedConstraint> j) {
+    world.addConstraint(j.get(), true);  // no collisions between the two bodies
+    joints.push_back(std::move(j));
+    return static_cast<int>(joints.size() - 1);
+  }
+
   Result<int> add(std::unique_ptr<btCollisionShape> shape, const vec3& position, const quat& rotation, float mass,
-                  const Material& m) {
+                  const PhysicsMaterial& m) {
     if (!(mass >= 0.0f) || !std::isfinite(mass)) return make_error("physics world: mass must be finite and >= 0 (0: static)");
     if (!finite(position)) return make_error("physics world: body position must be finite");
     btVector3 inertia(0, 0, 0);
@@ -84,14 +104,14 @@ Result<World> World::create(const WorldSettings& s) {
   return World(std::move(impl));
 }
 
-Result<int> World::add_plane(const Plane& p, const Material& m) {
+Result<int> World::add_plane(const Plane& p, const PhysicsMaterial& m) {
   if (!finite(p.normal) || !(glm::dot(p.normal, p.normal) > 0.0f) || !std::isfinite(p.offset))
     return make_error("physics world: plane normal must be finite and nonzero");
   const vec3 n = glm::normalize(p.normal);
   return impl_->add(std::make_unique<btStaticPlaneShape>(bt(n), p.offset), vec3(0.0f), quat(1, 0, 0, 0), 0.0f, m);
 }
 
-Result<int> World::add_box(const Obb& b, float mass, const Material& m) {
+Result<int> World::add_box(const Obb& b, float mass, const PhysicsMaterial& m) {
   if (!(b.half_extents.x > 0.0f && b.half_extents.y > 0.0f && b.half_extents.z > 0.0f) || !finite(b.half_extents))
     return make_error("physics world: box half extents must be finite and > 0");
   // btBoxShape's collision margin (0.04 by default) is taken out of the extents, so the box
@@ -101,12 +121,12 @@ Result<int> World::add_box(const Obb& b, float mass, const Material& m) {
   return impl_->add(std::move(shape), b.center, glm::quat_cast(b.axes), mass, m);
 }
 
-Result<int> World::add_sphere(const Sphere& s, float mass, const Material& m) {
+Result<int> World::add_sphere(const Sphere& s, float mass, const PhysicsMaterial& m) {
   if (!(s.radius > 0.0f) || !std::isfinite(s.radius)) return make_error("physics world: sphere radius must be finite and > 0");
   return impl_->add(std::make_unique<btSphereShape>(s.radius), s.center, quat(1, 0, 0, 0), mass, m);
 }
 
-Result<int> World::add_capsule(const Capsule& c, float mass, const Material& m) {
+Result<int> World::add_capsule(const Capsule& c, float mass, const PhysicsMaterial& m) {
   if (!(c.radius > 0.0f) || !std::isfinite(c.radius) || !finite(c.a) || !finite(c.b))
     return make_error("physics world: capsule radius must be finite and > 0, its ends finite");
   const vec3 axis = c.b - c.a;
@@ -114,6 +134,50 @@ Result<int> World::add_capsule(const Capsule& c, float mass, const Material& m) 
   // Bullet's capsules run along their local y.
   const quat rot = len > 0.0f ? glm::rotation(vec3(0.0f, 1.0f, 0.0f), axis / len) : quat(1, 0, 0, 0);
   return impl_->add(std::make_unique<btCapsuleShape>(c.radius, len), (c.a + c.b) * 0.5f, rot, mass, m);
+}
+
+Result<int> World::add_hinge(int a, int b, const vec3& pivot, const mat3& frame, float min_angle, float max_angle) {
+  ANIMA_CHECK(impl_->check_pair(a, b));
+  if (!(min_angle <= max_angle)) return make_error("physics world: hinge min_angle must not exceed max_angle");
+  auto j = std::make_unique<btHingeConstraint>(*impl_->bodies[std::size_t(a)], *impl_->bodies[std::size_t(b)],
+                                               impl_->local_frame(a, pivot, frame), impl_->local_frame(b, pivot, frame), true);
+  j->setLimit(min_angle, max_angle, 0.9f, 0.6f, 1.0f);
+  return impl_->add_joint(std::move(j));
+}
+
+Result<int> World::add_cone_twist(int a, int b, const vec3& pivot, const mat3& frame, float swing1, float swing2, float twist) {
+  ANIMA_CHECK(impl_->check_pair(a, b));
+  if (!(swing1 >= 0.0f && swing2 >= 0.0f && twist >= 0.0f)) return make_error("physics world: cone-twist spans must be >= 0");
+  auto j = std::make_unique<btConeTwistConstraint>(*impl_->bodies[std::size_t(a)], *impl_->bodies[std::size_t(b)],
+                                                   impl_->local_frame(a, pivot, frame), impl_->local_frame(b, pivot, frame));
+  j->setLimit(swing1, swing2, twist, 1.0f, 0.6f, 1.0f);
+  return impl_->add_joint(std::move(j));
+}
+
+std::size_t World::joint_count() const { return impl_->joints.size(); }
+
+void World::set_transform(int body, const vec3& position, const quat& rotation) {
+  btRigidBody& b = *impl_->bodies[std::size_t(body)];
+  const btTransform t(bt(glm::normalize(rotation)), bt(position));
+  b.setWorldTransform(t);
+  b.setInterpolationWorldTransform(t);
+  b.getMotionState()->setWorldTransform(t);
+  b.activate(true);
+  impl_->previous[std::size_t(body)] = Impl::state_of(b);
+}
+
+void World::set_damping(int body, float linear, float angular) {
+  impl_->bodies[std::size_t(body)]->setDamping(linear, angular);
+}
+
+void World::set_sleeping(int body, float linear_speed, float angular_speed) {
+  impl_->bodies[std::size_t(body)]->setSleepingThresholds(linear_speed, angular_speed);
+}
+
+void World::set_collision_filter(int body, int group, int mask) {
+  btRigidBody* b = impl_->bodies[std::size_t(body)].get();
+  impl_->world.removeRigidBody(b);
+  impl_->world.addRigidBody(b, group, mask);
 }
 
 Status World::step() {

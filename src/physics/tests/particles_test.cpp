@@ -118,7 +118,7 @@ TEST(Particles, BouncesLoseWhatRestitutionSaysAndRestingContactsStayPut) {
   for (const float e : {0.0f, 0.5f, 0.8f}) {
     ParticleSystem s = make();
     const int p = *s.add_particle(vec3(0.0f, 1.0f, 0.0f), 1.0f, r);
-    s.colliders.planes.push_back({Plane{}, Material{0.0f, e}});
+    s.colliders.planes.push_back({Plane{}, PhysicsMaterial{0.0f, e}});
     float lowest = 10.0f, apex = 0.0f;
     bool bounced = false;
     for (int i = 0; i < 240; ++i) {
@@ -140,7 +140,7 @@ TEST(Particles, BouncesLoseWhatRestitutionSaysAndRestingContactsStayPut) {
   // Resting: dropped with e = 0, it stops at the contact height and stays.
   ParticleSystem s = make();
   const int p = *s.add_particle(vec3(0.0f, 0.5f, 0.0f), 1.0f, r);
-  s.colliders.planes.push_back({Plane{}, Material{0.5f, 0.0f}});
+  s.colliders.planes.push_back({Plane{}, PhysicsMaterial{0.5f, 0.0f}});
   for (int i = 0; i < 240; ++i) ASSERT_TRUE(s.step(1.0f / 60.0f).has_value());
   EXPECT_NEAR(s.positions()[std::size_t(p)].y, r, 1e-5f);
   EXPECT_LT(glm::length(s.velocities()[std::size_t(p)]), 1e-4f);
@@ -155,7 +155,7 @@ TEST(Particles, FrictionHoldsOnShallowSlopesAndSlidesWithCoulombDeceleration) {
     ParticleSystem s = make();
     const vec3 start = n * r;  // touching
     const int p = *s.add_particle(start, 1.0f, r);
-    s.colliders.planes.push_back({Plane::through(vec3(0.0f), n), Material{mu, 0.0f}});
+    s.colliders.planes.push_back({Plane::through(vec3(0.0f), n), PhysicsMaterial{mu, 0.0f}});
     const float t = 1.0f;
     for (int i = 0; i < 60; ++i) ASSERT_TRUE(s.step(1.0f / 60.0f).has_value());
     const float along = glm::dot(s.positions()[std::size_t(p)] - start, down_slope);

@@ -25,7 +25,7 @@ float drop(int substeps) {
   WorldSettings settings;
   settings.substeps = substeps;
   World w = make(settings);
-  EXPECT_TRUE(w.add_plane(Plane{}, Material{0.8f, 0.0f}).has_value());
+  EXPECT_TRUE(w.add_plane(Plane{}, PhysicsMaterial{0.8f, 0.0f}).has_value());
   const vec3 he(0.3f, 0.2f, 0.1f);
   const Obb box{vec3(0.0f, 1.0f, 0.0f), glm::mat3_cast(glm::angleAxis(0.3f, glm::normalize(vec3(1, 0, 1)))), he};
   const int b = *w.add_box(box, 2.0f);

@@ -20,7 +20,7 @@
 
 namespace anima::physics {
 
-struct Material {
+struct PhysicsMaterial {
   float friction = 0.4f;     // Coulomb coefficient, static and kinetic
   float restitution = 0.0f;  // 0: contacts stop, 1: they bounce back at the arrival speed
 };
@@ -28,7 +28,7 @@ struct Material {
 template <class Shape>
 struct Collider {
   Shape shape;
-  Material material;
+  PhysicsMaterial material;
 };
 
 // Solid obstacles: particles are pushed out of them (a plane's solid is the half space behind

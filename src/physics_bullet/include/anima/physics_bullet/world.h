@@ -7,7 +7,7 @@
 
 #include "anima/core/math.h"
 #include "anima/core/result.h"
-#include "anima/physics/particles.h"  // Material
+#include "anima/physics/particles.h"  // PhysicsMaterial
 #include "anima/physics/shapes.h"
 
 namespace anima::physics {
@@ -39,11 +39,31 @@ class World {
 
   // Bodies; mass 0 makes a static body. Each returns the body's index (or an error for
   // degenerate sizes, negative or non-finite masses).
-  Result<int> add_plane(const Plane& plane, const Material& material = {});
-  Result<int> add_box(const Obb& box, float mass, const Material& material = {});
-  Result<int> add_sphere(const Sphere& sphere, float mass, const Material& material = {});
+  Result<int> add_plane(const Plane& plane, const PhysicsMaterial& material = {});
+  Result<int> add_box(const Obb& box, float mass, const PhysicsMaterial& material = {});
+  Result<int> add_sphere(const Sphere& sphere, float mass, const PhysicsMaterial& material = {});
   // Along the segment a-b.
-  Result<int> add_capsule(const Capsule& capsule, float mass, const Material& material = {});
+  Result<int> add_capsule(const Capsule& capsule, float mass, const PhysicsMaterial& material = {});
+
+  // Joints between two bodies at a world-space pivot, with a world-space frame (orthonormal,
+  // right-handed columns) taken at the bodies' current placement; the two bodies stop
+  // colliding with each other. Hinge: about frame column 2, angle 0 now, positive turning
+  // column 0 toward column 1, limited to [min_angle, max_angle]. Cone-twist: twist about column
+  // 0 within +-twist, swing of column 0 within the cone of half angles swing1 (about column 2)
+  // and swing2 (about column 1). Returns the joint's index.
+  Result<int> add_hinge(int a, int b, const vec3& pivot, const mat3& frame, float min_angle, float max_angle);
+  Result<int> add_cone_twist(int a, int b, const vec3& pivot, const mat3& frame, float swing1, float swing2, float twist);
+  std::size_t joint_count() const;
+
+  // Puts a body somewhere (a teleport: the interpolation's previous state too).
+  void set_transform(int body, const vec3& position, const quat& rotation);
+  // Velocity damping (fractions lost per second, Bullet's meaning) and the speeds below which a
+  // body may fall asleep after a while (0, 0: never).
+  void set_damping(int body, float linear, float angular);
+  void set_sleeping(int body, float linear_speed, float angular_speed);
+  // Collision filtering: a body collides with another when each one's group is in the other's
+  // mask. Default: group 1, mask all.
+  void set_collision_filter(int body, int group, int mask);
 
   // One fixed step of settings().step seconds (settings().substeps Bullet steps).
   Status step();

@@ -1,0 +1,67 @@
+#pragma once
+// A ragdoll in a World, built from a RagdollDesc (physics/ragdoll_desc.h): one rigid body per
+// description body, joined by the description's hinges and cone-twists. Animation -> ragdoll:
+// set_pose places the bodies at an animated pose with the velocities of the last two poses.
+// Ragdoll -> skeleton: write_pose gives every joint's model transform from the bodies (joints
+// without a body of their own follow their parents with their animated locals; the pelvis's
+// ancestors are solved back from it).
+//
+// Poses here are world space: the model matrices of the skeleton with the character's root
+// transform applied. Lengths in the world's units (metres with the default gravity). The bodies
+// do not collide with each other (overlapping rest shapes would push apart), only with the rest
+// of the world.
+#include <span>
+#include <vector>
+
+#include "anima/core/math.h"
+#include "anima/core/result.h"
+#include "anima/physics/ragdoll_desc.h"
+#include "anima/physics_bullet/world.h"
+
+namespace anima::physics {
+
+class Ragdoll {
+ public:
+  // Collision group of ragdoll bodies (they collide with everything but this group).
+  static constexpr int kCollisionGroup = 1 << 5;
+
+  // Adds the bodies and joints to `world`, at the pose `model` (world-space model matrices of
+  // every skeleton joint; the description's rest pose when empty).
+  static Result<Ragdoll> create(World& world, const Skeleton& skeleton, const RagdollDesc& desc,
+                                std::span<const mat4> model = {}, const PhysicsMaterial& material = {0.8f, 0.0f});
+
+  // Animation -> ragdoll: every body placed where `model` puts its joint, moving with the
+  // velocity from `previous` to `model` over dt seconds (previous empty or dt <= 0: at rest).
+  Status set_pose(std::span<const mat4> model, std::span<const mat4> previous = {}, float dt = 0.0f);
+
+  // Ragdoll -> skeleton: model matrices for every joint; `local` supplies the transforms of the
+  // joints without a body (the animated pose's locals, or the rest pose).
+  Status write_pose(std::span<const Transform> local, std::span<mat4> model) const;
+
+  std::size_t body_count() const { return bodies_.size(); }
+  int world_body(std::size_t i) const { return bodies_[i]; }
+  // How far joint i is outside its limits (radians, 0 inside): the hinge's angle past its range
+  // or its bodies' turn off the hinge axis; the cone-twist's swing past the cone or twist past
+  // its span. Measured from the bodies, independently of Bullet's own bookkeeping.
+  float limit_violation(std::size_t joint) const;
+  std::size_t joint_count() const { return joints_.size(); }
+  const RagdollDesc& desc() const { return desc_; }
+
+ private:
+  struct Joint {
+    RagdollJoint desc;
+    quat frame_in_parent, frame_in_child;  // the joint frame's rotation in each body's frame
+  };
+  Ragdoll(World& world, const Skeleton& skeleton, RagdollDesc desc) : world_(&world), skeleton_(&skeleton), desc_(std::move(desc)) {}
+  // A body's world transform for a pose of its joint.
+  mat4 body_transform(std::size_t body, const mat4& joint_model) const { return joint_model * joint_to_body_[body]; }
+
+  World* world_;
+  const Skeleton* skeleton_;
+  RagdollDesc desc_;
+  std::vector<int> bodies_;          // world body indices
+  std::vector<mat4> joint_to_body_;  // body frame relative to its joint's model frame (rigid)
+  std::vector<Joint> joints_;
+};
+
+}  // namespace anima::physics

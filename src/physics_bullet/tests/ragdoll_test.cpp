@@ -1,0 +1,183 @@
+// Ragdolls of the procedural character on Bullet: dropped from standing, switched from a walk.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "anima/clip/clip.h"
+#include "anima/physics_bullet/ragdoll.h"
+#include "anima/procedural/humanoid.h"
+
+namespace {
+
+using namespace anima;
+using namespace anima::physics;
+
+constexpr float kDeg = 3.14159265f / 180.0f;
+
+struct Character {
+  Asset asset;
+  RagdollDesc desc;
+  Character() {
+    auto a = procedural::make_humanoid();
+    EXPECT_TRUE(a.has_value());
+    asset = std::move(*a);
+    auto d = build_ragdoll_desc(asset.skeleton, asset.meshes);
+    EXPECT_TRUE(d.has_value());
+    desc = std::move(*d);
+  }
+};
+const Character& character() {
+  static const Character c;
+  return c;
+}
+
+// 480 Hz inside each 60 Hz step: at 240 Hz light bodies (hands, head) overshoot their limits by
+// up to 4 degrees and impacts sink 2.4 cm (measured).
+World make_world(bool ground = true) {
+  WorldSettings s;
+  s.substeps = 8;
+  s.solver_iterations = 20;
+  auto w = World::create(s);
+  EXPECT_TRUE(w.has_value());
+  if (ground) {
+    EXPECT_TRUE(w->add_plane(Plane{}, PhysicsMaterial{0.8f, 0.0f}).has_value());
+  }
+  return std::move(*w);
+}
+
+// The lowest point of a body's shape.
+float lowest(const World& w, int body, const RagdollBody& b) {
+  const BodyState s = w.state(body);
+  const mat3 r = glm::mat3_cast(s.rotation);
+  if (b.shape == BodyShape::kCapsule) {
+    // Bullet's capsule runs along its local y.
+    const vec3 axis = r * vec3(0.0f, 1.0f, 0.0f) * (0.5f * b.length);
+    return std::min(s.position.y + axis.y, s.position.y - axis.y) - b.radius;
+  }
+  float lo = 1e9f;
+  for (int k = 0; k < 8; ++k) {
+    const vec3 l((k & 1) ? 1.0f : -1.0f, (k & 2) ? 1.0f : -1.0f, (k & 4) ? 1.0f : -1.0f);
+    lo = std::min(lo, (s.position + r * (l * b.box.half_extents)).y);
+  }
+  return lo;
+}
+
+struct DropResult {
+  float deepest = 0.0f, worst_limit = 0.0f, energy_end = 0.0f;
+  int steps_to_rest = -1;
+  std::vector<BodyState> end;
+};
+
+DropResult drop_from_standing() {
+  const Character& c = character();
+  World w = make_world();
+  auto r = Ragdoll::create(w, c.asset.skeleton, c.desc);
+  EXPECT_TRUE(r.has_value());
+  // A small push so that it falls rather than balancing on its feet.
+  w.apply_impulse(r->world_body(2), vec3(0.0f, 0.0f, 8.0f), w.state(r->world_body(2)).position);
+  DropResult out;
+  for (int i = 0; i < 300; ++i) {  // 5 s at 60 Hz
+    EXPECT_TRUE(w.step().has_value());
+    for (std::size_t b = 0; b < r->body_count(); ++b)
+      out.deepest = std::max(out.deepest, -lowest(w, r->world_body(b), c.desc.bodies[b]));
+    for (std::size_t j = 0; j < r->joint_count(); ++j) {
+      out.worst_limit = std::max(out.worst_limit, r->limit_violation(j));
+    }
+    if (out.steps_to_rest < 0 && i > 30 && w.kinetic_energy() < 0.05f) out.steps_to_rest = i;
+  }
+  out.energy_end = w.kinetic_energy();
+  for (std::size_t b = 0; b < r->body_count(); ++b) out.end.push_back(w.state(r->world_body(b)));
+  return out;
+}
+
+TEST(Ragdoll, DroppedFromStandingComesToRestWithinItsLimits) {
+  const DropResult d = drop_from_standing();
+  std::printf("deepest %.4f m, worst limit %.2f deg, at rest after %d steps, energy %.4f J\n", d.deepest, d.worst_limit / kDeg,
+              d.steps_to_rest, d.energy_end);
+  EXPECT_LT(d.deepest, 0.01f);                  // no body below the ground by more than 1 cm
+  EXPECT_LT(d.worst_limit, 2.0f * kDeg);        // no joint beyond its limits by more than 2 degrees
+  EXPECT_GE(d.steps_to_rest, 0);                // at rest within 5 s
+  EXPECT_LT(d.energy_end, 0.05f);
+  for (const BodyState& s : d.end) {
+    EXPECT_TRUE(std::isfinite(s.position.x) && std::isfinite(s.position.y) && std::isfinite(s.position.z));
+    EXPECT_LT(s.position.y, 0.5f);  // lying down
+  }
+  // The same run twice: identical.
+  const DropResult again = drop_from_standing();
+  ASSERT_EQ(again.end.size(), d.end.size());
+  EXPECT_EQ(std::memcmp(again.end.data(), d.end.data(), d.end.size() * sizeof(BodyState)), 0);
+}
+
+TEST(Ragdoll, SwitchingFromAWalkKeepsThePoseAndItsMotion) {
+  const Character& c = character();
+  const Skeleton& sk = c.asset.skeleton;
+  auto walk = procedural::make_locomotion_cycle(procedural::Gait::kWalk);
+  ASSERT_TRUE(walk.has_value());
+  const float dt = 1.0f / 60.0f, t = 0.4f;
+  auto pose_at = [&](float time) {
+    std::vector<Transform> local(sk.joint_count());
+    EXPECT_TRUE(clip::sample(walk->clip, sk, time, local).has_value());
+    std::vector<mat4> model(sk.joint_count());
+    EXPECT_TRUE(skeleton::local_to_model(sk, local, model).has_value());
+    return std::pair{local, model};
+  };
+  const auto [local0, before] = pose_at(t - dt);
+  const auto [local1, now] = pose_at(t);
+  const auto [local2, next] = pose_at(t + dt);
+  // In the air (no ground to push a planted foot out of): the motion alone.
+  World w = make_world(false);
+  auto r = Ragdoll::create(w, sk, c.desc);
+  ASSERT_TRUE(r.has_value());
+  ASSERT_TRUE(r->set_pose(now, before, dt).has_value());
+  // On the switch frame the ragdoll's pose is the animation's: every skinned vertex within 0.1 mm
+  // (the issue allows 1 cm).
+  std::vector<mat4> out(sk.joint_count());
+  ASSERT_TRUE(r->write_pose(local1, out).has_value());
+  float worst = 0.0f;
+  for (const SkinnedMesh& m : c.asset.meshes)
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+      vec4 a(0.0f), b(0.0f);
+      for (std::uint32_t k = 0; k < m.influences_per_vertex; ++k) {
+        const std::size_t i = v * m.influences_per_vertex + k;
+        const vec4 bind = m.inverse_bind[m.joints[i]] * vec4(m.positions[v], 1.0f) * m.weights[i];
+        a += out[m.joints[i]] * bind;
+        b += now[m.joints[i]] * bind;
+      }
+      worst = std::max(worst, glm::distance(vec3(a), vec3(b)));
+    }
+  EXPECT_LT(worst, 1e-4f);
+  // One step later it has carried on with the walk's motion. Compared with the animation's next
+  // frame: within 2 cm (gravity accounts for 1.4 mm, the walk's accelerations for the rest), and
+  // less than half of what a switch without the velocities would be off (each joint standing
+  // still: the root alone moves 2.3 cm per frame at walking speed).
+  auto error_after_step = [&](bool with_velocity) {
+    World air = make_world(false);
+    auto rd = Ragdoll::create(air, sk, c.desc);
+    EXPECT_TRUE(rd.has_value());
+    EXPECT_TRUE((with_velocity ? rd->set_pose(now, before, dt) : rd->set_pose(now)).has_value());
+    EXPECT_TRUE(air.step().has_value());
+    std::vector<mat4> m(sk.joint_count());
+    EXPECT_TRUE(rd->write_pose(local2, m).has_value());
+    float e = 0.0f;
+    for (std::size_t j = 0; j < m.size(); ++j) e = std::max(e, glm::distance(vec3(m[j][3]), vec3(next[j][3])));
+    return e;
+  };
+  const float moving = error_after_step(true), still = error_after_step(false);
+  std::printf("one step after the switch: joints within %.4f m of the animation's next frame (%.4f m without velocities)\n", moving, still);
+  EXPECT_LT(moving, 0.02f);
+  EXPECT_LT(moving, 0.5f * still);
+}
+
+TEST(Ragdoll, BadInputsAreErrors) {
+  const Character& c = character();
+  World w = make_world();
+  const std::vector<mat4> wrong(3);
+  EXPECT_FALSE(Ragdoll::create(w, c.asset.skeleton, c.desc, wrong).has_value());
+  auto other = Skeleton::create({"a", "b"}, {-1, 0}, {Transform{}, Transform{}});
+  ASSERT_TRUE(other.has_value());
+  EXPECT_FALSE(Ragdoll::create(w, *other, c.desc).has_value());
+}
+
+}  // namespace
