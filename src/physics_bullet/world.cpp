@@ -180,6 +180,27 @@ void World::set_collision_filter(int body, int group, int mask) {
   impl_->world.addRigidBody(b, group, mask);
 }
 
+std::optional<World::SweepHit> World::sweep_capsule(const vec3& center, float radius, float half_height, const vec3& d) const {
+  if (!(glm::dot(d, d) > 0.0f)) return std::nullopt;
+  btCapsuleShape shape(radius, 2.0f * half_height);
+  const btTransform from(btQuaternion::getIdentity(), bt(center)), to(btQuaternion::getIdentity(), bt(center + d));
+  btCollisionWorld::ClosestConvexResultCallback hit(bt(center), bt(center + d));
+  hit.m_collisionFilterGroup = btBroadphaseProxy::CharacterFilter;
+  hit.m_collisionFilterMask = btBroadphaseProxy::StaticFilter;  // the level, not bodies
+  impl_->world.convexSweepTest(&shape, from, to, hit);
+  if (!hit.hasHit()) return std::nullopt;
+  return SweepHit{hit.m_closestHitFraction, glm::normalize(glm3(hit.m_hitNormalWorld)), glm3(hit.m_hitPointWorld)};
+}
+
+std::optional<World::SweepHit> World::raycast_static(const vec3& from, const vec3& to) const {
+  btCollisionWorld::ClosestRayResultCallback hit(bt(from), bt(to));
+  hit.m_collisionFilterGroup = btBroadphaseProxy::CharacterFilter;
+  hit.m_collisionFilterMask = btBroadphaseProxy::StaticFilter;
+  impl_->world.rayTest(bt(from), bt(to), hit);
+  if (!hit.hasHit()) return std::nullopt;
+  return SweepHit{hit.m_closestHitFraction, glm::normalize(glm3(hit.m_hitNormalWorld)), glm3(hit.m_hitPointWorld)};
+}
+
 Status World::step() {
   for (std::size_t i = 0; i < impl_->bodies.size(); ++i) impl_->previous[i] = Impl::state_of(*impl_->bodies[i]);
   // maxSubSteps 0: exactly one Bullet step of the given length, no interpolation inside Bullet.

@@ -4,6 +4,7 @@
 // bit-identical states), with the states of the last two steps kept for render interpolation.
 // Bullet stays behind this header (pimpl): users include no Bullet header.
 #include <memory>
+#include <optional>
 
 #include "anima/core/math.h"
 #include "anima/core/result.h"
@@ -64,6 +65,18 @@ class World {
   // Collision filtering: a body collides with another when each one's group is in the other's
   // mask. Default: group 1, mask all.
   void set_collision_filter(int body, int group, int mask);
+
+  // Sweeps an upright capsule (a vertical segment of half length `half_height` between the cap
+  // centres around `center`, radius `radius`) by `displacement` against the static bodies: the
+  // first contact as the fraction of the way (0..1), with the surface's normal there.
+  struct SweepHit {
+    float fraction = 1.0f;
+    vec3 normal{0.0f, 1.0f, 0.0f};
+    vec3 point{0.0f};
+  };
+  // The first static surface on the segment from -> to (fraction along it, normal, point).
+  std::optional<SweepHit> raycast_static(const vec3& from, const vec3& to) const;
+  std::optional<SweepHit> sweep_capsule(const vec3& center, float radius, float half_height, const vec3& displacement) const;
 
   // One fixed step of settings().step seconds (settings().substeps Bullet steps).
   Status step();

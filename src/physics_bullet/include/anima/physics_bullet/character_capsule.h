@@ -1,0 +1,59 @@
+#pragma once
+// A kinematic character capsule: the body a character moves with (later driven by root motion).
+// It takes a desired velocity each step and moves by collide-and-slide against the world's static
+// bodies: slides along walls, walks up slopes up to max_slope (steeper ones are walls it slides
+// down), steps up ledges up to step_height, sticks to the ground going down slopes and steps,
+// falls with gravity, and reports its ground contact. Deterministic; no allocation per move.
+#include "anima/core/math.h"
+#include "anima/core/result.h"
+#include "anima/physics_bullet/world.h"
+
+namespace anima::physics {
+
+struct CapsuleSettings {
+  float radius = 0.3f;
+  float height = 1.8f;        // total, caps included (> 2 radius)
+  float step_height = 0.35f;  // highest ledge it steps onto
+  float max_slope = 0.7853982f;  // radians (45 degrees): steepest walkable ground
+  float skin = 0.005f;        // kept between the capsule and surfaces so sweeps start free
+};
+
+class CharacterCapsule {
+ public:
+  // Standing with its feet (the bottom of the capsule) at `feet`. Fails for bad sizes.
+  static Result<CharacterCapsule> create(const World& world, const vec3& feet, const CapsuleSettings& settings = {});
+
+  // One step of dt seconds at the desired horizontal velocity (its vertical part is ignored:
+  // gravity, slopes and steps decide the height).
+  void move(const vec3& velocity, float dt);
+
+  vec3 feet() const { return center_ - vec3(0.0f, half_height_ + settings_.radius, 0.0f); }
+  bool on_ground() const { return on_ground_; }
+  vec3 ground_normal() const { return ground_normal_; }
+  // The velocity of the last move (what it actually did).
+  vec3 velocity() const { return velocity_; }
+  // Puts it somewhere (no sweep), at rest.
+  void teleport(const vec3& feet);
+  const CapsuleSettings& settings() const { return settings_; }
+
+ private:
+  CharacterCapsule(const World& world, const CapsuleSettings& s);
+  bool walkable(const vec3& normal) const { return normal.y >= cos_max_slope_; }
+  // A contact it can stand on: a walkable normal, or a ledge's edge no higher than max_height with
+  // walkable ground just past it in the heading's direction.
+  bool walkable_at(const World::SweepHit& hit, const vec3& heading, float max_height) const;
+  // Collide and slide from `from` by `d`; returns the end. `blocked` reports a contact with an
+  // unwalkable surface (a wall, a steep slope) on the way.
+  vec3 slide(vec3 from, vec3 d, bool& blocked) const;
+
+  const World* world_;
+  CapsuleSettings settings_;
+  float half_height_ = 0.0f, cos_max_slope_ = 0.0f;
+  vec3 center_{0.0f};
+  vec3 velocity_{0.0f};
+  float fall_speed_ = 0.0f;
+  bool on_ground_ = false;
+  vec3 ground_normal_{0.0f, 1.0f, 0.0f};
+};
+
+}  // namespace anima::physics
