@@ -61,6 +61,7 @@ Result<Ragdoll> Ragdoll::create(World& world, const Skeleton& skeleton, const Ra
     Result<int> id = j.type == RagdollJointType::kHinge ? world.add_hinge(a, b, j.pivot, j.frame, j.min_angle, j.max_angle)
                                                          : world.add_cone_twist(a, b, j.pivot, j.frame, j.swing1, j.swing2, j.twist);
     if (!id) return make_error("ragdoll: joint to '" + std::string(body_part_name(desc.bodies[std::size_t(j.child)].part)) + "': " + id.error().what);
+    r.world_joints_.push_back(*id);
     const quat frame = glm::normalize(glm::quat_cast(j.frame));
     const quat qa = world.state(a).rotation, qb = world.state(b).rotation;
     r.joints_.push_back({j, glm::conjugate(qa) * frame, glm::conjugate(qb) * frame});
@@ -119,11 +120,56 @@ Status Ragdoll::write_pose(std::span<const Transform> local, std::span<mat4> mod
   return ok();
 }
 
+quat Ragdoll::relative(std::size_t i, const quat& parent_rotation, const quat& child_rotation) const {
+  const Joint& j = joints_[i];
+  return glm::conjugate(parent_rotation * j.frame_in_parent) * (child_rotation * j.frame_in_child);
+}
+
+quat Ragdoll::pose_rotation(std::size_t body, std::span<const mat4> model) const {
+  return rotation_of(body_transform(body, model[std::size_t(desc_.bodies[body].joint)]));
+}
+
+Status Ragdoll::drive(std::span<const mat4> target, std::span<const float> strength) {
+  const std::size_t n = skeleton_->joint_count();
+  if (target.size() != n) return make_error("ragdoll: drive needs " + std::to_string(n) + " model matrices");
+  if (!strength.empty() && strength.size() != bodies_.size())
+    return make_error("ragdoll: " + std::to_string(strength.size()) + " strengths for " + std::to_string(bodies_.size()) + " bodies");
+  for (std::size_t i = 0; i < joints_.size(); ++i) {
+    const Joint& j = joints_[i];
+    const float s = strength.empty() ? 10.0f : strength[std::size_t(j.desc.child)];
+    const quat rel = relative(i, pose_rotation(std::size_t(j.desc.parent), target), pose_rotation(std::size_t(j.desc.child), target));
+    if (j.desc.type == RagdollJointType::kHinge) {
+      // The hinge's impulse is absolute: the child's inertia about the hinge (a rod about its
+      // end, m L^2 / 3) times the allowed change of angular speed.
+      const RagdollBody& b = desc_.bodies[std::size_t(j.desc.child)];
+      const float len = 2.0f * b.box.half_extents.x;
+      const float angle = twist_and_swing(rel, vec3(0.0f, 0.0f, 1.0f)).first;
+      world_->set_hinge_motor(world_joints_[i], std::clamp(angle, j.desc.min_angle, j.desc.max_angle), s * b.mass * len * len / 3.0f);
+    } else {
+      world_->set_cone_twist_motor(world_joints_[i], rel, s);
+    }
+  }
+  return ok();
+}
+
+float Ragdoll::tracking_error(std::size_t i, std::span<const mat4> target) const {
+  if (i >= joints_.size() || target.size() != skeleton_->joint_count()) return 0.0f;
+  const Joint& j = joints_[i];
+  const quat now = relative(i, world_->state(bodies_[std::size_t(j.desc.parent)]).rotation, world_->state(bodies_[std::size_t(j.desc.child)]).rotation);
+  const quat want = relative(i, pose_rotation(std::size_t(j.desc.parent), target), pose_rotation(std::size_t(j.desc.child), target));
+  return 2.0f * std::acos(std::min(1.0f, std::abs(glm::dot(now, want))));
+}
+
+float Ragdoll::tracking_error(std::span<const mat4> target) const {
+  if (joints_.empty()) return 0.0f;
+  double sum = 0.0;
+  for (std::size_t i = 0; i < joints_.size(); ++i) sum += tracking_error(i, target);
+  return float(sum / double(joints_.size()));
+}
+
 float Ragdoll::limit_violation(std::size_t i) const {
   const Joint& j = joints_[i];
-  const quat fa = world_->state(bodies_[std::size_t(j.desc.parent)]).rotation * j.frame_in_parent;
-  const quat fb = world_->state(bodies_[std::size_t(j.desc.child)]).rotation * j.frame_in_child;
-  const quat rel = glm::conjugate(fa) * fb;  // the child's joint frame in the parent's
+  const quat rel = relative(i, world_->state(bodies_[std::size_t(j.desc.parent)]).rotation, world_->state(bodies_[std::size_t(j.desc.child)]).rotation);
   if (j.desc.type == RagdollJointType::kHinge) {
     const auto [angle, off_axis] = twist_and_swing(rel, vec3(0.0f, 0.0f, 1.0f));
     return std::max({0.0f, angle - j.desc.max_angle, j.desc.min_angle - angle, off_axis});

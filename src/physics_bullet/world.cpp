@@ -156,6 +156,34 @@ Result<int> World::add_cone_twist(int a, int b, const vec3& pivot, const mat3& f
 
 std::size_t World::joint_count() const { return impl_->joints.size(); }
 
+void World::set_hinge_motor(int joint, float angle, float max_impulse) {
+  auto* h = dynamic_cast<btHingeConstraint*>(impl_->joints[std::size_t(joint)].get());
+  if (!h) return;
+  if (!(max_impulse > 0.0f)) {
+    h->enableMotor(false);
+    return;
+  }
+  h->enableMotor(true);
+  h->setMaxMotorImpulse(max_impulse);
+  // The target speed holds through all substeps: reach the angle by the end of the step.
+  h->setMotorTarget(angle, impl_->settings.step);
+  h->getRigidBodyA().activate(true);
+}
+
+void World::set_cone_twist_motor(int joint, const quat& target, float max_impulse) {
+  auto* c = dynamic_cast<btConeTwistConstraint*>(impl_->joints[std::size_t(joint)].get());
+  if (!c) return;
+  if (!(max_impulse > 0.0f)) {
+    c->enableMotor(false);
+    return;
+  }
+  c->enableMotor(true);
+  c->setMaxMotorImpulseNormalized(max_impulse);
+  // Bullet wants frame A's rotation relative to frame B: the inverse of the child-in-parent turn.
+  c->setMotorTargetInConstraintSpace(bt(glm::conjugate(glm::normalize(target))));
+  c->getRigidBodyA().activate(true);
+}
+
 void World::set_transform(int body, const vec3& position, const quat& rotation) {
   btRigidBody& b = *impl_->bodies[std::size_t(body)];
   const btTransform t(bt(glm::normalize(rotation)), bt(position));

@@ -170,6 +170,78 @@ TEST(Ragdoll, SwitchingFromAWalkKeepsThePoseAndItsMotion) {
   EXPECT_LT(moving, 0.5f * still);
 }
 
+// A walk's pose at time t (the cycle loops; root motion kept).
+struct WalkPoses {
+  const Skeleton& sk;
+  procedural::LocomotionCycle walk;
+  explicit WalkPoses(const Skeleton& s) : sk(s) {
+    auto w = procedural::make_locomotion_cycle(procedural::Gait::kWalk);
+    EXPECT_TRUE(w.has_value());
+    walk = std::move(*w);
+  }
+  std::vector<mat4> at(float t) const {
+    std::vector<Transform> local(sk.joint_count());
+    EXPECT_TRUE(clip::sample(walk.clip, sk, std::fmod(t, walk.clip.duration_s), local).has_value());
+    std::vector<mat4> model(sk.joint_count());
+    EXPECT_TRUE(skeleton::local_to_model(sk, local, model).has_value());
+    return model;
+  }
+};
+
+// Drives a ragdoll along 2 s of the walk (in free fall: no ground, so only the motors shape the
+// pose); returns each joint's mean tracking error.
+std::vector<float> powered_walk(std::span<const float> strength) {
+  const Character& c = character();
+  const WalkPoses walk(c.asset.skeleton);
+  World w = make_world(false);
+  const float dt = 1.0f / 60.0f;
+  auto r = Ragdoll::create(w, c.asset.skeleton, c.desc, walk.at(0.0f));
+  EXPECT_TRUE(r.has_value());
+  EXPECT_TRUE(r->set_pose(walk.at(dt), walk.at(0.0f), dt).has_value());
+  std::vector<float> error(r->joint_count(), 0.0f);
+  const int steps = 120;
+  for (int k = 2; k < steps + 2; ++k) {
+    const std::vector<mat4> target = walk.at(float(k) * dt);
+    EXPECT_TRUE(r->drive(target, strength).has_value());
+    EXPECT_TRUE(w.step().has_value());
+    for (std::size_t j = 0; j < error.size(); ++j) error[j] += r->tracking_error(j, target) / float(steps);
+  }
+  return error;
+}
+
+float mean(const std::vector<float>& v) {
+  float s = 0.0f;
+  for (float x : v) s += x;
+  return s / float(v.size());
+}
+
+TEST(Ragdoll, StrongMotorsTrackAWalkAndALimpArmDoesNot) {
+  const Character& c = character();
+  const std::size_t n = c.desc.bodies.size();
+  const std::vector<float> powered = powered_walk({});
+  const std::vector<float> limp_all = powered_walk(std::vector<float>(n, 0.0f));
+  // A partial ragdoll: the left arm's three bodies limp, the rest driven.
+  std::vector<float> strength(n, 10.0f);
+  std::vector<bool> arm(c.desc.joints.size(), false);
+  for (std::size_t j = 0; j < c.desc.joints.size(); ++j) {
+    const BodyPart p = c.desc.bodies[std::size_t(c.desc.joints[j].child)].part;
+    arm[j] = p == BodyPart::kUpperArmL || p == BodyPart::kLowerArmL || p == BodyPart::kHandL;
+    if (arm[j]) strength[std::size_t(c.desc.joints[j].child)] = 0.0f;
+  }
+  const std::vector<float> partial = powered_walk(strength);
+  float arm_error = 0.0f, rest_error = 0.0f;
+  int arm_joints = 0;
+  for (std::size_t j = 0; j < partial.size(); ++j) (arm[j] ? arm_error : rest_error) += partial[j], arm_joints += arm[j];
+  arm_error /= float(arm_joints);
+  rest_error /= float(partial.size() - std::size_t(arm_joints));
+  std::printf("mean joint error following a walk: %.2f deg powered, %.2f deg limp; one arm limp: %.2f deg on it, %.2f deg elsewhere\n",
+              mean(powered) / kDeg, mean(limp_all) / kDeg, arm_error / kDeg, rest_error / kDeg);
+  EXPECT_LT(mean(powered), 5.0f * kDeg);  // the bound
+  EXPECT_GT(mean(limp_all), 4.0f * mean(powered));  // the motors are what does it
+  EXPECT_LT(rest_error, 5.0f * kDeg);
+  EXPECT_GT(arm_error, 3.0f * rest_error);
+}
+
 TEST(Ragdoll, BadInputsAreErrors) {
   const Character& c = character();
   World w = make_world();

@@ -38,6 +38,17 @@ class Ragdoll {
   // joints without a body (the animated pose's locals, or the rest pose).
   Status write_pose(std::span<const Transform> local, std::span<mat4> model) const;
 
+  // Powered ragdoll: every joint's motor drives its child body toward the relative rotation the
+  // target pose gives it (call each step with the animated pose). `strength` per body (the child
+  // side of each joint; body 0, the pelvis, has no joint): the angular speed a motor may change
+  // per step, rad/s; 0 leaves the joint limp (a partial ragdoll: one arm hanging). Empty: all 10.
+  Status drive(std::span<const mat4> target, std::span<const float> strength = {});
+  // Mean over the joints of the angle between each joint's relative rotation now and in the
+  // target pose (radians): how closely a powered ragdoll tracks its animation.
+  float tracking_error(std::span<const mat4> target) const;
+  // The same for one joint.
+  float tracking_error(std::size_t joint, std::span<const mat4> target) const;
+
   std::size_t body_count() const { return bodies_.size(); }
   int world_body(std::size_t i) const { return bodies_[i]; }
   // How far joint i is outside its limits (radians, 0 inside): the hinge's angle past its range
@@ -56,7 +67,12 @@ class Ragdoll {
   // A body's world transform for a pose of its joint.
   mat4 body_transform(std::size_t body, const mat4& joint_model) const { return joint_model * joint_to_body_[body]; }
 
+  // The child's joint frame in the parent's, for body rotations from a pose (or the world).
+  quat relative(std::size_t joint, const quat& parent_rotation, const quat& child_rotation) const;
+  quat pose_rotation(std::size_t body, std::span<const mat4> model) const;
+
   World* world_;
+  std::vector<int> world_joints_;    // world joint indices
   const Skeleton* skeleton_;
   RagdollDesc desc_;
   std::vector<int> bodies_;          // world body indices

@@ -55,6 +55,13 @@ class World {
   Result<int> add_hinge(int a, int b, const vec3& pivot, const mat3& frame, float min_angle, float max_angle);
   Result<int> add_cone_twist(int a, int b, const vec3& pivot, const mat3& frame, float swing1, float swing2, float twist);
   std::size_t joint_count() const;
+  // Joint motors (powered joints). Hinge: drives toward `angle` (radians, the hinge's own angle)
+  // within this step, with at most `max_impulse` (N m s) per step. Cone-twist: drives toward the
+  // rotation `target` of the child's joint frame in the parent's (as add_cone_twist's frame
+  // measures it), with at most `max_impulse` per step normalized by the bodies' inertia (so it is
+  // about the angular speed it may change per step, rad/s). Strength 0 turns a motor off.
+  void set_hinge_motor(int joint, float angle, float max_impulse);
+  void set_cone_twist_motor(int joint, const quat& target, float max_impulse);
 
   // Puts a body somewhere (a teleport: the interpolation's previous state too).
   void set_transform(int body, const vec3& position, const quat& rotation);
