@@ -47,7 +47,9 @@ Result<Ragdoll> Ragdoll::create(World& world, const Skeleton& skeleton, const Ra
   for (const RagdollBody& b : desc.bodies) {
     Result<int> id = b.shape == BodyShape::kCapsule ? world.add_capsule(b.capsule(), b.mass, material) : world.add_box(b.box, b.mass, material);
     if (!id) return make_error("ragdoll: body '" + std::string(body_part_name(b.part)) + "': " + id.error().what);
-    world.set_collision_filter(*id, kCollisionGroup, ~kCollisionGroup);
+    // Its own bodies overlap at the joints: they must not collide with each other (other
+    // ragdolls and the level they do collide with). The owner is the pelvis body's index.
+    world.set_collision_owner(*id, r.bodies_.empty() ? *id : r.bodies_.front());
     // Bullet's ragdoll settings: a little air drag, strong angular damping against the jitter of
     // light bodies on heavy ones, and sleep once slow.
     world.set_damping(*id, 0.05f, 0.85f);

@@ -22,8 +22,20 @@ bool finite(const vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && 
 
 }  // namespace
 
+// Bullet's group / mask test, plus: bodies of one owner (the user index) never collide.
+struct OwnerFilter : btOverlapFilterCallback {
+  bool needBroadphaseCollision(btBroadphaseProxy* a, btBroadphaseProxy* b) const override {
+    if (!((a->m_collisionFilterGroup & b->m_collisionFilterMask) && (b->m_collisionFilterGroup & a->m_collisionFilterMask)))
+      return false;
+    const auto* oa = static_cast<const btCollisionObject*>(a->m_clientObject);
+    const auto* ob = static_cast<const btCollisionObject*>(b->m_clientObject);
+    return !(oa && ob && oa->getUserIndex() >= 0 && oa->getUserIndex() == ob->getUserIndex());
+  }
+};
+
 struct World::Impl {
   WorldSettings settings;
+  OwnerFilter owner_filter;
   btDefaultCollisionConfiguration config;
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
@@ -69,6 +81,7 @@ struct World::Impl {
     info.m_friction = m.friction;
     info.m_restitution = m.restitution;
     auto body = std::make_unique<btRigidBody>(info);
+    body->setUserIndex(-1);
     world.addRigidBody(body.get());
     shapes.push_back(std::move(shape));
     motion_states.push_back(std::move(motion));
@@ -100,6 +113,7 @@ Result<World> World::create(const WorldSettings& s) {
   impl->config.setPlaneConvexMultipointIterations(3, 3);
   impl->config.setConvexConvexMultipointIterations(3, 3);
   impl->world.setGravity(bt(s.gravity));
+  impl->world.getPairCache()->setOverlapFilterCallback(&impl->owner_filter);
   impl->world.getSolverInfo().m_numIterations = s.solver_iterations;
   return World(std::move(impl));
 }
@@ -200,6 +214,15 @@ void World::set_damping(int body, float linear, float angular) {
 
 void World::set_sleeping(int body, float linear_speed, float angular_speed) {
   impl_->bodies[std::size_t(body)]->setSleepingThresholds(linear_speed, angular_speed);
+}
+
+void World::set_collision_owner(int body, int owner) {
+  btRigidBody* b = impl_->bodies[std::size_t(body)].get();
+  b->setUserIndex(owner < 0 ? -1 : owner);
+  // Re-add so that existing broadphase pairs are filtered again.
+  const int group = b->getBroadphaseHandle()->m_collisionFilterGroup, mask = b->getBroadphaseHandle()->m_collisionFilterMask;
+  impl_->world.removeRigidBody(b);
+  impl_->world.addRigidBody(b, group, mask);
 }
 
 void World::set_collision_filter(int body, int group, int mask) {

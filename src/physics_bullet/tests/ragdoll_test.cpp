@@ -5,6 +5,8 @@
 #include <cstring>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "anima/clip/clip.h"
 #include "anima/physics_bullet/ragdoll.h"
 #include "anima/procedural/humanoid.h"
@@ -240,6 +242,28 @@ TEST(Ragdoll, StrongMotorsTrackAWalkAndALimpArmDoesNot) {
   EXPECT_GT(mean(limp_all), 4.0f * mean(powered));  // the motors are what does it
   EXPECT_LT(rest_error, 5.0f * kDeg);
   EXPECT_GT(arm_error, 3.0f * rest_error);
+}
+
+TEST(Ragdoll, RagdollsCollideWithEachOtherButNotWithThemselves) {
+  // One ragdoll dropped onto another ends up lying on it: its pelvis higher than when it falls
+  // alone. Each keeps its own overlapping bodies apart only through its joints (it came to rest
+  // in the drop test, which self-collision would have blown apart).
+  const Character& c = character();
+  const Skeleton& sk = c.asset.skeleton;
+  auto pelvis_after_drop = [&](bool with_other) {
+    World w = make_world();
+    std::vector<mat4> high(sk.joint_count()), low(sk.joint_count());
+    EXPECT_TRUE(skeleton::local_to_model(sk, sk.rest_pose(), high, glm::rotate(glm::translate(mat4(1.0f), vec3(0.0f, 0.6f, 0.0f)), 1.5708f, vec3(1, 0, 0))).has_value());
+    EXPECT_TRUE(skeleton::local_to_model(sk, sk.rest_pose(), low, glm::rotate(glm::translate(mat4(1.0f), vec3(0.0f, 0.15f, 0.0f)), 1.5708f, vec3(1, 0, 0))).has_value());
+    std::vector<Ragdoll> dolls;
+    if (with_other) dolls.push_back(Ragdoll::create(w, sk, c.desc, low).value());
+    dolls.push_back(Ragdoll::create(w, sk, c.desc, high).value());
+    for (int i = 0; i < 180; ++i) EXPECT_TRUE(w.step().has_value());
+    return w.state(dolls.back().world_body(0)).position.y;
+  };
+  const float alone = pelvis_after_drop(false), stacked = pelvis_after_drop(true);
+  std::printf("pelvis at rest: %.3f m alone, %.3f m on another ragdoll\n", alone, stacked);
+  EXPECT_GT(stacked, alone + 0.1f);
 }
 
 TEST(Ragdoll, BadInputsAreErrors) {

@@ -7,9 +7,9 @@
 // ancestors are solved back from it).
 //
 // Poses here are world space: the model matrices of the skeleton with the character's root
-// transform applied. Lengths in the world's units (metres with the default gravity). The bodies
-// do not collide with each other (overlapping rest shapes would push apart), only with the rest
-// of the world.
+// transform applied. Lengths in the world's units (metres with the default gravity). A ragdoll's
+// bodies do not collide with each other (overlapping rest shapes would push apart), only with the
+// rest of the world, other ragdolls included.
 #include <span>
 #include <vector>
 
@@ -22,9 +22,6 @@ namespace anima::physics {
 
 class Ragdoll {
  public:
-  // Collision group of ragdoll bodies (they collide with everything but this group).
-  static constexpr int kCollisionGroup = 1 << 5;
-
   // Adds the bodies and joints to `world`, at the pose `model` (world-space model matrices of
   // every skeleton joint; the description's rest pose when empty).
   static Result<Ragdoll> create(World& world, const Skeleton& skeleton, const RagdollDesc& desc,

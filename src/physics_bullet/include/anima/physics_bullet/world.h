@@ -69,6 +69,9 @@ class World {
   // body may fall asleep after a while (0, 0: never).
   void set_damping(int body, float linear, float angular);
   void set_sleeping(int body, float linear_speed, float angular_speed);
+  // Bodies with the same owner (>= 0) never collide with each other (a ragdoll's own bodies,
+  // which overlap at the joints); -1 (the default) belongs to nothing.
+  void set_collision_owner(int body, int owner);
   // Collision filtering: a body collides with another when each one's group is in the other's
   // mask. Default: group 1, mask all.
   void set_collision_filter(int body, int group, int mask);
