@@ -56,6 +56,7 @@ Result<Ragdoll> Ragdoll::create(World& world, const Skeleton& skeleton, const Ra
     world.set_sleeping(*id, 1.6f, 2.5f);
     const BodyState s = world.state(*id);
     r.bodies_.push_back(*id);
+    r.rest_rotation_.push_back(s.rotation);
     r.joint_to_body_.push_back(glm::inverse(rest[std::size_t(b.joint)]) * rigid(s.position, s.rotation));
   }
   for (const RagdollJoint& j : desc.joints) {
@@ -68,6 +69,7 @@ Result<Ragdoll> Ragdoll::create(World& world, const Skeleton& skeleton, const Ra
     const quat qa = world.state(a).rotation, qb = world.state(b).rotation;
     r.joints_.push_back({j, glm::conjugate(qa) * frame, glm::conjugate(qb) * frame});
   }
+  r.rest_pelvis_ = vec3(rest[std::size_t(desc.bodies[0].joint)][3]);
   if (!model.empty()) ANIMA_CHECK(r.set_pose(model));
   return r;
 }
@@ -167,6 +169,37 @@ float Ragdoll::tracking_error(std::span<const mat4> target) const {
   double sum = 0.0;
   for (std::size_t i = 0; i < joints_.size(); ++i) sum += tracking_error(i, target);
   return float(sum / double(joints_.size()));
+}
+
+Facing Ragdoll::facing() const {
+  std::size_t chest = 0;
+  for (std::size_t i = 0; i < desc_.bodies.size(); ++i)
+    if (desc_.bodies[i].part == BodyPart::kChest) chest = i;
+  const quat turn = world_->state(bodies_[chest]).rotation * glm::conjugate(rest_rotation_[chest]);
+  return glm::dot(turn * desc_.parts.forward, desc_.parts.up) >= 0.0f ? Facing::kUp : Facing::kDown;
+}
+
+mat4 Ragdoll::get_up_root(float ground_height) const {
+  // Heading: from the pelvis toward the head, on the ground: a character gets up facing the way
+  // its head lies.
+  std::size_t head = 0;
+  for (std::size_t i = 0; i < desc_.bodies.size(); ++i)
+    if (desc_.bodies[i].part == BodyPart::kHead) head = i;
+  const vec3 pelvis = world_->state(bodies_[0]).position, top = world_->state(bodies_[head]).position;
+  const vec3 up = desc_.parts.up;
+  vec3 heading = (top - pelvis) - up * glm::dot(top - pelvis, up);
+  if (glm::length(heading) < 1e-4f) heading = desc_.parts.forward;
+  heading = glm::normalize(heading);
+  // Turn the rest pose's forward onto the heading about up.
+  const vec3 f = desc_.parts.forward;
+  const float angle = std::atan2(glm::dot(glm::cross(f, heading), up), glm::dot(f, heading));
+  mat4 root = glm::mat4_cast(glm::angleAxis(angle, up));
+  // Pelvis over the ragdoll's pelvis: the rest pelvis's horizontal offset, turned, subtracted.
+  const vec3 rest_pelvis = vec3(root * vec4(rest_pelvis_, 1.0f));
+  vec3 at = pelvis - (rest_pelvis - up * glm::dot(rest_pelvis, up));
+  at = at - up * glm::dot(at, up) + up * ground_height;
+  root[3] = vec4(at, 1.0f);
+  return root;
 }
 
 float Ragdoll::limit_violation(std::size_t i) const {

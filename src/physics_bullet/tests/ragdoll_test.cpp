@@ -266,6 +266,33 @@ TEST(Ragdoll, RagdollsCollideWithEachOtherButNotWithThemselves) {
   EXPECT_GT(stacked, alone + 0.1f);
 }
 
+TEST(Ragdoll, LyingFaceUpOrDownAndWhereToGetUp) {
+  const Character& c = character();
+  const Skeleton& sk = c.asset.skeleton;
+  for (const float push : {-40.0f, 40.0f}) {  // backward, forward (the rig faces +z)
+    World w = make_world();
+    auto r = Ragdoll::create(w, sk, c.desc);
+    ASSERT_TRUE(r.has_value());
+    const int chest = r->world_body(2);
+    w.apply_impulse(chest, vec3(0.0f, 0.0f, push), w.state(chest).position);
+    for (int i = 0; i < 180; ++i) ASSERT_TRUE(w.step().has_value());
+    EXPECT_EQ(r->facing(), push < 0.0f ? Facing::kUp : Facing::kDown) << push;
+    // The get-up root puts the rest pose's pelvis over the ragdoll's and faces it where the head lies.
+    const mat4 root = r->get_up_root();
+    std::vector<mat4> standing(sk.joint_count());
+    ASSERT_TRUE(skeleton::local_to_model(sk, sk.rest_pose(), standing, root).has_value());
+    const vec3 pelvis = w.state(r->world_body(0)).position, head = w.state(r->world_body(3)).position;
+    const vec3 stood = vec3(standing[std::size_t(c.desc.bodies[0].joint)][3]);
+    EXPECT_NEAR(stood.x, pelvis.x, 1e-3f);
+    EXPECT_NEAR(stood.z, pelvis.z, 1e-3f);
+    const vec3 forward = vec3(root * vec4(c.desc.parts.forward, 0.0f));
+    const vec3 to_head = glm::normalize(vec3(head.x - pelvis.x, 0.0f, head.z - pelvis.z));
+    EXPECT_GT(glm::dot(forward, to_head), 0.999f);
+    // It fell the way it was pushed: backward, the head lies behind (-z); forward, ahead (+z).
+    EXPECT_GT(to_head.z * push, 0.0f);
+  }
+}
+
 TEST(Ragdoll, BadInputsAreErrors) {
   const Character& c = character();
   World w = make_world();

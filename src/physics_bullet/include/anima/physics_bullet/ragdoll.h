@@ -10,6 +10,7 @@
 // transform applied. Lengths in the world's units (metres with the default gravity). A ragdoll's
 // bodies do not collide with each other (overlapping rest shapes would push apart), only with the
 // rest of the world, other ragdolls included.
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -19,6 +20,9 @@
 #include "anima/physics_bullet/world.h"
 
 namespace anima::physics {
+
+// Which way a ragdoll lies, to pick the get-up animation.
+enum class Facing : std::uint8_t { kUp, kDown };
 
 class Ragdoll {
  public:
@@ -45,6 +49,14 @@ class Ragdoll {
   float tracking_error(std::span<const mat4> target) const;
   // The same for one joint.
   float tracking_error(std::size_t joint, std::span<const mat4> target) const;
+
+  // Ragdoll -> animation: whether the chest's front (the rig's forward at rest) points up or
+  // down now, and the root transform that places a get-up pose where the ragdoll lies: its
+  // pelvis over the ragdoll's pelvis, its root at `ground_height`, its forward turned toward
+  // where the ragdoll's head lies (characters get up facing that way). Blend from write_pose's
+  // result into that pose (with the mixer) over the get-up's first frames.
+  Facing facing() const;
+  mat4 get_up_root(float ground_height = 0.0f) const;
 
   std::size_t body_count() const { return bodies_.size(); }
   int world_body(std::size_t i) const { return bodies_[i]; }
@@ -74,6 +86,8 @@ class Ragdoll {
   RagdollDesc desc_;
   std::vector<int> bodies_;          // world body indices
   std::vector<mat4> joint_to_body_;  // body frame relative to its joint's model frame (rigid)
+  std::vector<quat> rest_rotation_;  // each body's rotation at the rest pose
+  vec3 rest_pelvis_{0.0f};           // the pelvis joint at the rest pose
   std::vector<Joint> joints_;
 };
 
