@@ -13,6 +13,7 @@
 #include "anima/procedural/humanoid.h"
 #include "anima/render/demo.h"
 #include "anima/render/demo_ik.h"
+#include "anima/render/demo_ragdoll.h"
 #include "anima/render/video.h"
 #include "verbs.h"
 
@@ -105,6 +106,47 @@ int run_demo_ik(const IkOptions& opt) {
   return 0;
 }
 
+struct RagdollOptions {
+  FilmOptions film{"out", "960x540", 7.0f, 30, false};
+  bool json = false;
+};
+
+int run_demo_ragdoll(const RagdollOptions& opt) {
+  render::RagdollDemoSettings settings;
+  if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
+  const auto start = std::chrono::steady_clock::now();
+  auto asset = procedural::make_humanoid();
+  if (!asset) return report_error(asset.error());
+  auto outputs = render::render_ragdoll_demo(*asset, settings);
+  if (!outputs) return report_error(outputs.error());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const render::RagdollDemoStats& s = outputs->stats;
+  std::fprintf(stderr,
+               "anima: demo ragdoll: %d frames, %.1f s; hit at %.1f s (the switch moved joints %.2f mm), at rest at %.1f s, "
+               "bodies at most %.1f mm into the ground, joints at most %.2f deg past their limits; got up face %s on %.2f m\n",
+               s.frames, seconds, s.hit_time_s, s.switch_jump_m * 1000.0f, s.rest_time_s, s.deepest_m * 1000.0f, s.worst_limit_deg,
+               s.facing.c_str(), s.get_up_ground_m);
+  if (opt.json) {
+    auto round = [](double v, double per_unit) { return std::round(v * per_unit) / per_unit + 0.0; };
+    nlohmann::ordered_json j = {{"frames", s.frames},
+                                {"hit_time_s", round(s.hit_time_s, 1e3)},
+                                {"switch_jump_m", round(s.switch_jump_m, 1e5)},
+                                {"rest_time_s", round(s.rest_time_s, 1e3)},
+                                {"deepest_m", round(s.deepest_m, 1e5)},
+                                {"worst_limit_deg", round(s.worst_limit_deg, 1e3)},
+                                {"facing", s.facing},
+                                {"get_up_ground_m", round(s.get_up_ground_m, 1e4)},
+                                {"final_hips_height_m", round(s.final_hips_height_m, 1e4)},
+                                {"video", outputs->video.string()},
+                                {"sheet", outputs->sheet.string()}};
+    std::cout << j.dump() << "\n";
+  } else {
+    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
+    std::printf("%s\n", outputs->sheet.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_demo_verb(CLI::App& app) {
@@ -118,7 +160,8 @@ void add_demo_verb(CLI::App& app) {
       "  anima demo\n"
       "  anima demo --out /tmp/demo --size 640x360 --seconds 4\n"
       "  anima demo --no-video\n"
-      "  anima demo ik               (the IK demo: see anima demo ik --help)");
+      "  anima demo ik               (the IK demo: see anima demo ik --help)\n"
+      "  anima demo ragdoll          (the ragdoll demo: see anima demo ragdoll --help)");
   add_film_options(verb, *opt);
 
   // `anima demo ik`: a subcommand of demo. Only demo is in the verb registry; its callback
@@ -141,8 +184,24 @@ void add_demo_verb(CLI::App& app) {
   add_film_options(ik, ik_opt->film);
   ik->add_flag("--json", ik_opt->json, "Print the measurements as JSON on stdout");
 
-  add_verb(app, verb, [opt, ik, ik_opt]() -> int {
+  auto rd_opt = std::make_shared<RagdollOptions>();
+  CLI::App* rd = verb->add_subcommand("ragdoll", "The ragdoll demo: hit while walking, falls onto steps, gets up");
+  rd->footer(
+      "The procedural character walks toward a flight of steps and is shoved from behind at 1.5 s: a ragdoll\n"
+      "(Bullet; one body per body part fitted to its skin, hinge knees and elbows, cone-twist elsewhere) takes\n"
+      "over its pose and motion, falls onto the steps and comes to rest; then its pose blends into a standing\n"
+      "pose placed where it lies (face up or down from its chest), on the step it landed on. Writes\n"
+      "DIR/demo_ragdoll.mp4 (needs ffmpeg) and DIR/demo_ragdoll.png. --json prints what was measured: the\n"
+      "switch's joint jump, the deepest body, the worst joint past its limits, when it came to rest, facing.\n"
+      "Examples:\n"
+      "  anima demo ragdoll\n"
+      "  anima demo ragdoll --seconds 5 --size 320x180 --no-video --json");
+  add_film_options(rd, rd_opt->film);
+  rd->add_flag("--json", rd_opt->json, "Print the measurements as JSON on stdout");
+
+  add_verb(app, verb, [opt, ik, ik_opt, rd, rd_opt]() -> int {
     if (ik->parsed()) return run_demo_ik(*ik_opt);
+    if (rd->parsed()) return run_demo_ragdoll(*rd_opt);
     render::DemoSettings settings;
     if (auto applied = apply_film_options(*opt, settings); !applied) return report_error(applied.error());
     const auto start = std::chrono::steady_clock::now();

@@ -210,6 +210,31 @@ TEST(Cli, DemoNeedsNoAssetsAndWritesItsContactSheet) {
   fs::remove_all(tmp);
 }
 
+TEST(Cli, DemoRagdollFallsOntoTheStepsComesToRestAndGetsUp) {
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ragdoll_" + std::to_string(::getpid()));
+  const ToolRun r = run_anima("demo ragdoll --seconds 6 --size 320x180 --no-video --json --out " + quote(tmp.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"].get<int>(), 180);
+  // The switch keeps the walk's pose (measured 0), bodies stay out of the ground and the steps
+  // within 2 cm (measured 9 mm), the ragdoll comes to rest before it gets up (at 4.5 s).
+  EXPECT_LT(j["switch_jump_m"].get<double>(), 1e-3);
+  EXPECT_LT(j["deepest_m"].get<double>(), 0.02);
+  EXPECT_GT(j["rest_time_s"].get<double>(), 1.5);
+  EXPECT_LT(j["rest_time_s"].get<double>(), 4.5);
+  EXPECT_TRUE(j["facing"] == "up" || j["facing"] == "down") << j.dump();
+  // It ends standing: the hips at their rest height (0.955 m for the 1.8 m character) above the
+  // ground it got up on.
+  EXPECT_NEAR(j["final_hips_height_m"].get<double>(), 0.955, 0.01);
+  EXPECT_TRUE(fs::exists(j["sheet"].get<std::string>()));
+  fs::remove_all(tmp);
+  // Too short to fall and get up: a clear error.
+  const ToolRun short_run = run_anima("demo ragdoll --seconds 2 --no-video --out " + quote(tmp.string()));
+  EXPECT_EQ(short_run.exit_code, 1);
+  EXPECT_NE(short_run.err.find("needs at least"), std::string::npos) << short_run.err;
+  fs::remove_all(tmp);
+}
+
 TEST(Cli, DemoIkKeepsTheFeetOnTheGroundAndLooksAtAndReachesForTheTarget) {
   const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ik_" + std::to_string(::getpid()));
   const ToolRun r = run_anima("demo ik --seconds 2 --size 320x180 --no-video --json --out " + quote(tmp.string()));
