@@ -63,41 +63,25 @@ Status apply_film_options(const FilmOptions& opt, Settings& settings) {
   return ok();
 }
 
-struct IkOptions {
-  FilmOptions film{"out", "960x540", 8.0f, 30, false};
-  bool json = false;
-};
+// Rounded to what the numbers mean (e.g. 1e5 per metre: 0.01 mm), not float noise.
+double round_to(double v, double per_unit) { return std::round(v * per_unit) / per_unit + 0.0; }
 
-int run_demo_ik(const IkOptions& opt) {
-  render::IkDemoSettings settings;
-  if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
+// Runs a measured demo on the procedural character: the film options into its settings, the
+// render, a summary line on stderr, then the outputs' paths, or with --json the demo's
+// measurements (to_json) and the paths.
+template <class Settings, class Render, class Summary, class ToJson>
+int run_measured_demo(const FilmOptions& film, bool json, Settings settings, Render render, Summary summary, ToJson to_json) {
+  if (auto applied = apply_film_options(film, settings); !applied) return report_error(applied.error());
   const auto start = std::chrono::steady_clock::now();
   auto asset = procedural::make_humanoid();
   if (!asset) return report_error(asset.error());
-  auto outputs = render::render_ik_demo(*asset, settings);
+  auto outputs = render(*asset, settings);
   if (!outputs) return report_error(outputs.error());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const render::IkDemoStats& s = outputs->stats;
-  std::fprintf(stderr,
-               "anima: demo ik: %d frames, %.1f m walked, %.1f s; feet within %.1f mm of the ground (%d planted), "
-               "aim within %.3f deg (%d frames, %d clamped), hand on the target in %d frames, pelvis down to %.1f cm\n",
-               s.frames, s.distance_m, seconds, s.max_foot_error_m * 1000.0f, s.planted_foot_frames, s.max_aim_error_deg,
-               s.aim_frames, s.clamped_frames, s.reach_frames, s.pelvis_drop_min_m * 100.0f);
-  if (opt.json) {
-    // Rounded to 0.01 mm / 0.0001 degree: what the numbers mean, not float noise.
-    auto round = [](double v, double per_unit) { return std::round(v * per_unit) / per_unit + 0.0; };
-    nlohmann::ordered_json j = {{"frames", s.frames},
-                                {"max_foot_error_m", round(s.max_foot_error_m, 1e5)},
-                                {"planted_foot_frames", s.planted_foot_frames},
-                                {"max_aim_error_deg", round(s.max_aim_error_deg, 1e4)},
-                                {"aim_frames", s.aim_frames},
-                                {"clamped_frames", s.clamped_frames},
-                                {"reach_frames", s.reach_frames},
-                                {"max_reach_error_m", round(s.max_reach_error_m, 1e5)},
-                                {"pelvis_drop_min_m", round(s.pelvis_drop_min_m, 1e5)},
-                                {"distance_m", round(s.distance_m, 1e3)},
-                                {"video", outputs->video.string()},
-                                {"sheet", outputs->sheet.string()}};
+  summary(outputs->stats, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  if (json) {
+    nlohmann::ordered_json j = to_json(outputs->stats);
+    j["video"] = outputs->video.string();
+    j["sheet"] = outputs->sheet.string();
     std::cout << j.dump() << "\n";
   } else {
     if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
@@ -106,45 +90,63 @@ int run_demo_ik(const IkOptions& opt) {
   return 0;
 }
 
+struct IkOptions {
+  FilmOptions film{"out", "960x540", 8.0f, 30, false};
+  bool json = false;
+};
+
+int run_demo_ik(const IkOptions& opt) {
+  return run_measured_demo(
+      opt.film, opt.json, render::IkDemoSettings{},
+      [](const Asset& a, const render::IkDemoSettings& s) { return render::render_ik_demo(a, s); },
+      [](const render::IkDemoStats& s, double seconds) {
+        std::fprintf(stderr,
+                     "anima: demo ik: %d frames, %.1f m walked, %.1f s; feet within %.1f mm of the ground (%d planted), "
+                     "aim within %.3f deg (%d frames, %d clamped), hand on the target in %d frames, pelvis down to %.1f cm\n",
+                     s.frames, s.distance_m, seconds, s.max_foot_error_m * 1000.0f, s.planted_foot_frames, s.max_aim_error_deg,
+                     s.aim_frames, s.clamped_frames, s.reach_frames, s.pelvis_drop_min_m * 100.0f);
+      },
+      [](const render::IkDemoStats& s) {
+        return nlohmann::ordered_json{{"frames", s.frames},
+                                      {"max_foot_error_m", round_to(s.max_foot_error_m, 1e5)},
+                                      {"planted_foot_frames", s.planted_foot_frames},
+                                      {"max_aim_error_deg", round_to(s.max_aim_error_deg, 1e4)},
+                                      {"aim_frames", s.aim_frames},
+                                      {"clamped_frames", s.clamped_frames},
+                                      {"reach_frames", s.reach_frames},
+                                      {"max_reach_error_m", round_to(s.max_reach_error_m, 1e5)},
+                                      {"pelvis_drop_min_m", round_to(s.pelvis_drop_min_m, 1e5)},
+                                      {"distance_m", round_to(s.distance_m, 1e3)}};
+      });
+}
+
 struct RagdollOptions {
   FilmOptions film{"out", "960x540", 7.0f, 30, false};
   bool json = false;
 };
 
 int run_demo_ragdoll(const RagdollOptions& opt) {
-  render::RagdollDemoSettings settings;
-  if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
-  const auto start = std::chrono::steady_clock::now();
-  auto asset = procedural::make_humanoid();
-  if (!asset) return report_error(asset.error());
-  auto outputs = render::render_ragdoll_demo(*asset, settings);
-  if (!outputs) return report_error(outputs.error());
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const render::RagdollDemoStats& s = outputs->stats;
-  std::fprintf(stderr,
-               "anima: demo ragdoll: %d frames, %.1f s; hit at %.1f s (the switch moved joints %.2f mm), at rest at %.1f s, "
-               "bodies at most %.1f mm into the ground, joints at most %.2f deg past their limits; got up face %s on %.2f m\n",
-               s.frames, seconds, s.hit_time_s, s.switch_jump_m * 1000.0f, s.rest_time_s, s.deepest_m * 1000.0f, s.worst_limit_deg,
-               s.facing.c_str(), s.get_up_ground_m);
-  if (opt.json) {
-    auto round = [](double v, double per_unit) { return std::round(v * per_unit) / per_unit + 0.0; };
-    nlohmann::ordered_json j = {{"frames", s.frames},
-                                {"hit_time_s", round(s.hit_time_s, 1e3)},
-                                {"switch_jump_m", round(s.switch_jump_m, 1e5)},
-                                {"rest_time_s", round(s.rest_time_s, 1e3)},
-                                {"deepest_m", round(s.deepest_m, 1e5)},
-                                {"worst_limit_deg", round(s.worst_limit_deg, 1e3)},
-                                {"facing", s.facing},
-                                {"get_up_ground_m", round(s.get_up_ground_m, 1e4)},
-                                {"final_hips_height_m", round(s.final_hips_height_m, 1e4)},
-                                {"video", outputs->video.string()},
-                                {"sheet", outputs->sheet.string()}};
-    std::cout << j.dump() << "\n";
-  } else {
-    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
-    std::printf("%s\n", outputs->sheet.c_str());
-  }
-  return 0;
+  return run_measured_demo(
+      opt.film, opt.json, render::RagdollDemoSettings{},
+      [](const Asset& a, const render::RagdollDemoSettings& s) { return render::render_ragdoll_demo(a, s); },
+      [](const render::RagdollDemoStats& s, double seconds) {
+        std::fprintf(stderr,
+                     "anima: demo ragdoll: %d frames, %.1f s; hit at %.1f s (the switch moved joints %.2f mm), at rest at %.1f s, "
+                     "bodies at most %.1f mm into the ground, joints at most %.2f deg past their limits; got up face %s on %.2f m\n",
+                     s.frames, seconds, s.hit_time_s, s.switch_jump_m * 1000.0f, s.rest_time_s, s.deepest_m * 1000.0f, s.worst_limit_deg,
+                     s.facing.c_str(), s.get_up_ground_m);
+      },
+      [](const render::RagdollDemoStats& s) {
+        return nlohmann::ordered_json{{"frames", s.frames},
+                                      {"hit_time_s", round_to(s.hit_time_s, 1e3)},
+                                      {"switch_jump_m", round_to(s.switch_jump_m, 1e5)},
+                                      {"rest_time_s", round_to(s.rest_time_s, 1e3)},
+                                      {"deepest_m", round_to(s.deepest_m, 1e5)},
+                                      {"worst_limit_deg", round_to(s.worst_limit_deg, 1e3)},
+                                      {"facing", s.facing},
+                                      {"get_up_ground_m", round_to(s.get_up_ground_m, 1e4)},
+                                      {"final_hips_height_m", round_to(s.final_hips_height_m, 1e4)}};
+      });
 }
 
 }  // namespace
