@@ -243,6 +243,18 @@ std::optional<World::SweepHit> World::sweep_capsule(const vec3& center, float ra
   return SweepHit{hit.m_closestHitFraction, glm::normalize(glm3(hit.m_hitNormalWorld)), glm3(hit.m_hitPointWorld)};
 }
 
+int World::raycast_body(const vec3& from, const vec3& to, SweepHit* out) const {
+  btCollisionWorld::ClosestRayResultCallback hit(bt(from), bt(to));
+  impl_->world.rayTest(bt(from), bt(to), hit);
+  if (!hit.hasHit()) return -1;
+  for (std::size_t i = 0; i < impl_->bodies.size(); ++i)
+    if (impl_->bodies[i].get() == hit.m_collisionObject) {
+      if (out) *out = SweepHit{hit.m_closestHitFraction, glm::normalize(glm3(hit.m_hitNormalWorld)), glm3(hit.m_hitPointWorld)};
+      return static_cast<int>(i);
+    }
+  return -1;
+}
+
 std::optional<World::SweepHit> World::raycast_static(const vec3& from, const vec3& to) const {
   btCollisionWorld::ClosestRayResultCallback hit(bt(from), bt(to));
   hit.m_collisionFilterGroup = btBroadphaseProxy::CharacterFilter;

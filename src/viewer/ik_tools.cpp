@@ -286,6 +286,15 @@ std::optional<vec2> project_to_pixel(const render::Camera& camera, const ViewRec
   return vec2(view.x + (ndc.x * 0.5f + 0.5f) * view.width, view.y + (0.5f - ndc.y * 0.5f) * view.height);
 }
 
+std::pair<vec3, vec3> ray_through_pixel(const render::Camera& camera, const ViewRect& view, vec2 pixel) {
+  // In double: the unprojection goes through a matrix inverse.
+  const glm::dmat4 inv = glm::inverse(glm::dmat4(camera.view_projection(view.aspect())));
+  const double nx = (double(pixel.x) - view.x) / view.width * 2.0 - 1.0, ny = 1.0 - (double(pixel.y) - view.y) / view.height * 2.0;
+  const glm::dvec4 far = inv * glm::dvec4(nx, ny, 1.0, 1.0);
+  const vec3 at = vec3(glm::dvec3(far) / far.w);
+  return {camera.eye, glm::normalize(at - camera.eye)};
+}
+
 float units_per_pixel(const render::Camera& camera, const ViewRect& view, const vec3& point) {
   const vec3 forward = glm::normalize(camera.target - camera.eye);
   const float depth = glm::dot(point - camera.eye, forward);

@@ -29,6 +29,7 @@
 #include "anima/render/image.h"
 #include "anima/render/renderer.h"
 #include "anima/viewer/ik_tools.h"
+#include "anima/viewer/ragdoll_tool.h"
 
 namespace anima::viewer {
 namespace {
@@ -128,6 +129,13 @@ struct Scene {
   // add's error, and the gizmo drawing's first error (then gizmos are off).
   std::vector<IkRequest> ik;
   std::vector<mat4> model_animated;
+  // The Physics panel's ragdoll (made at the first press; its error shown instead when the
+  // skeleton is not a humanoid), the pose shown the frame before (the switch's velocities), and
+  // the speed a click gives the body it hits, in m/s.
+  std::optional<RagdollTool> ragdoll;
+  std::string ragdoll_message;
+  std::vector<mat4> model_previous;
+  float push_speed_mps = 3.0f;
   render::LineList gizmo_lines;
   std::string ik_message, gizmo_error;
 };
@@ -149,6 +157,7 @@ Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const st
   s->local.assign(sk.rest_pose().begin(), sk.rest_pose().end());
   s->model.resize(sk.joint_count());
   s->model_animated.resize(sk.joint_count());
+  s->model_previous.resize(sk.joint_count());
   s->children.assign(sk.joint_count(), {});
   for (std::size_t j = 0; j < sk.joint_count(); ++j)
     if (sk.parents()[j] >= 0) s->children[static_cast<std::size_t>(sk.parents()[j])].push_back(static_cast<int>(j));
@@ -177,10 +186,11 @@ Result<std::unique_ptr<Scene>> load_scene(const render::GlContext& ctx, const st
 }
 
 // The pose at the controller's current time, corrected by the IK requests, into scene.model and
-// the renderer.
-Status pose_scene(Scene& s) {
+// the renderer; while the ragdoll is on, the ragdoll's pose (advanced by dt) instead.
+Status pose_scene(Scene& s, float dt = 0.0f) {
   const Skeleton& sk = s.asset.skeleton;
   if (sk.joint_count() == 0) return ok();
+  std::copy(s.model.begin(), s.model.end(), s.model_previous.begin());
   // Fresh locals every frame (the rest pose without clips): IK must not build on last frame's.
   if (s.controller && s.controller->track_count() > 0) ANIMA_CHECK(s.controller->evaluate(s.local));
   else std::copy(sk.rest_pose().begin(), sk.rest_pose().end(), s.local.begin());
@@ -190,6 +200,7 @@ Status pose_scene(Scene& s) {
     ik::Pose pose{&sk, s.local, s.model, mat4(1.0f)};
     apply_ik_requests(s.ik, pose);  // a refused request keeps its error for the panel
   }
+  if (s.ragdoll && s.ragdoll->active()) ANIMA_CHECK(s.ragdoll->update(dt, s.local, s.model));
   return s.renderer->set_pose(s.model);
 }
 
@@ -462,6 +473,34 @@ void ik_request_widgets(Scene& s, IkRequest& r, int index, bool& remove) {
   }
 }
 
+void physics_panel(Scene& s, float dt) {
+  if (!s.ragdoll && s.ragdoll_message.empty()) {
+    if (ImGui::Button("Ragdoll")) {
+      auto tool = RagdollTool::create(s.asset);
+      if (!tool) {
+        s.ragdoll_message = tool.error().message();
+      } else {
+        s.ragdoll.emplace(std::move(tool).value());
+      }
+    }
+  }
+  if (s.ragdoll) {
+    if (!s.ragdoll->active()) {
+      if (ImGui::Button("Ragdoll")) {
+        // From the pose on screen, moving as it moved over the last frame.
+        if (auto st = s.ragdoll->start(s.model, s.model_previous, std::max(dt, 1e-3f)); !st) s.ragdoll_message = st.error().message();
+      }
+    } else if (ImGui::Button("Animate")) {
+      s.ragdoll->stop();
+    }
+    ImGui::SameLine();
+    ImGui::Text("%zu bodies", s.ragdoll->body_count());
+    ImGui::SliderFloat("push (m/s)", &s.push_speed_mps, 0.5f, 15.0f, "%.1f");
+    ImGui::TextWrapped("While it is a ragdoll, click a body to push it along the click.");
+  }
+  if (!s.ragdoll_message.empty()) ImGui::TextWrapped("%s", s.ragdoll_message.c_str());
+}
+
 void ik_panel(Scene& s) {
   static constexpr IkKind kKinds[] = {IkKind::kTwoBone, IkKind::kAim, IkKind::kCcd, IkKind::kFabrik};
   ImGui::TextWrapped("Add on the selected joint (or a leg / the head found by name):");
@@ -567,6 +606,7 @@ void panels(Scene* s, Ui& ui, const Window& window, Orbit& orbit, float aspect) 
       }
     }
     if (joints > 0 && ImGui::CollapsingHeader("IK", s->ik.empty() ? 0 : ImGuiTreeNodeFlags_DefaultOpen)) ik_panel(*s);
+    if (joints > 0 && ImGui::CollapsingHeader("Physics")) physics_panel(*s, ImGui::GetIO().DeltaTime);
     if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
       if (ImGui::Checkbox("skeleton", &ui.skeleton)) s->renderer->set_skeleton_visible(ui.skeleton);
       ImGui::SameLine();
@@ -793,7 +833,12 @@ Status run_viewer(const ViewerOptions& options) {
           }
         }
       }
-      ANIMA_CHECK(pose_scene(*scene));
+      ANIMA_CHECK(pose_scene(*scene, !options.screenshot_path.empty() ? 1.0f / 30.0f : dt));
+      if (options.ragdoll && frame == 1 && !scene->ragdoll) {
+        ANIMA_TRY(RagdollTool tool, RagdollTool::create(scene->asset));
+        scene->ragdoll.emplace(std::move(tool));
+        ANIMA_CHECK(scene->ragdoll->start(scene->model, scene->model_previous, 1.0f / 30.0f));
+      }
       ui.update_ms = ms_since(t0);
       if (needs_frame) {
         if (auto b = render::posed_bounds(scene->asset, scene->model)) orbit.frame(*b, aspect);
@@ -820,7 +865,13 @@ Status run_viewer(const ViewerOptions& options) {
       if (!io.WantCaptureMouse && !gizmo_grab.valid() && ImGui::IsMouseReleased(0) &&
           io.MouseDragMaxDistanceSqr[0] < 16.0f) {
         const vec2 at(io.MousePos.x * io.DisplayFramebufferScale.x, io.MousePos.y * io.DisplayFramebufferScale.y);
-        const int j = pick_joint(*scene, orbit.camera().view_projection(aspect), at, view_x, view_w, fb_h, 12.0f);
+        // A ragdoll takes the click first: the body under the pointer is pushed along the ray.
+        bool pushed = false;
+        if (scene->ragdoll && scene->ragdoll->active()) {
+          const auto [origin, direction] = ray_through_pixel(orbit.camera(), view_rect, at);
+          pushed = scene->ragdoll->push(origin, direction, scene->push_speed_mps / std::max(scene->asset.unit_m, 1e-6f));
+        }
+        const int j = pushed ? -1 : pick_joint(*scene, orbit.camera().view_projection(aspect), at, view_x, view_w, fb_h, 12.0f);
         if (j >= 0) {
           scene->selected_joint = j;
           scene->reveal_selection = true;

@@ -13,21 +13,25 @@ void add_view_verb(CLI::App& app) {
   struct Options {
     std::string file, size = "1280x720", screenshot;
     int after_frames = 10;
+    bool ragdoll = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* verb = app.add_subcommand("view", "Open an asset in the interactive viewer (needs a display)");
   verb->footer(
       "Mouse: left drag orbits, right or middle drag pans, the wheel zooms; F frames the model, F12 writes a\n"
       "screenshot. Drop a file on the window to open it. Panels: clips, timeline, controller tracks,\n"
-      "skeleton, display (skeleton, wireframe, grid, LBS/DQS, GPU/CPU skinning), morph targets, stats.\n"
+      "skeleton, display (skeleton, wireframe, grid, LBS/DQS, GPU/CPU skinning), morph targets, IK, physics\n"
+      "(the Ragdoll button turns a humanoid into a ragdoll; then a click on a body pushes it), stats.\n"
       "Without a display: xvfb-run -a anima view FILE --screenshot OUT.png --after-frames N\n"
       "Examples:\n"
       "  anima view CesiumMan.gltf\n"
       "  anima view walk.fbx --size 1920x1080\n"
-      "  xvfb-run -a anima view CesiumMan.gltf --screenshot shot.png --after-frames 5");
+      "  xvfb-run -a anima view CesiumMan.gltf --screenshot shot.png --after-frames 5\n"
+      "  xvfb-run -a anima view CesiumMan.gltf --ragdoll --screenshot fallen.png --after-frames 90");
   verb->add_option("file", opt->file, "Asset file (optional: drop one on the window)");
   verb->add_option("--size", opt->size, "Window size WxH (default 1280x720)");
   auto* shot = verb->add_option("--screenshot", opt->screenshot, "Render, write this PNG and exit");
+  verb->add_flag("--ragdoll", opt->ragdoll, "Start as a ragdoll (after the first frame)");
   verb->add_option("--after-frames", opt->after_frames, "Frames rendered before the screenshot (default 10)")
       ->needs(shot)
       ->check(CLI::Range(1, 100000));
@@ -45,6 +49,7 @@ void add_view_verb(CLI::App& app) {
     o.screenshot_path = opt->screenshot;
     o.after_frames = opt->after_frames;
     o.vsync = opt->screenshot.empty();
+    o.ragdoll = opt->ragdoll;
     auto st = viewer::run_viewer(o);
     if (!st) return report_error(st.error().in_file(opt->file));
     if (!opt->screenshot.empty()) std::printf("%s\n", opt->screenshot.c_str());

@@ -179,5 +179,37 @@ TEST(Viewer, IkDemoShowsTheTargetAndPoleGizmos) {
   EXPECT_NE(st.error().message().find("IK demo"), std::string::npos) << st.error().message();
 }
 
+// The topmost row of the 3D view (x >= 360) that differs from its background.
+int top_of_model(const Picture& p) {
+  const unsigned char* bg = p.at(p.w - 2, 2);
+  for (int y = 0; y < p.h; ++y)
+    for (int x = 360; x < p.w; ++x) {
+      const unsigned char* c = p.at(x, y);
+      int d = 0;
+      for (int k = 0; k < 3; ++k) d = std::max(d, std::abs(int(c[k]) - int(bg[k])));
+      // The sky gradient changes slowly; the model differs by far more.
+      if (d > 40) return y;
+    }
+  return p.h;
+}
+
+TEST(Viewer, RagdollFallsToTheGround) {
+  if (std::getenv("DISPLAY") == nullptr) GTEST_SKIP() << "no DISPLAY (run under xvfb-run -a)";
+  ANIMA_REQUIRE_ASSET(path, "gltf/CesiumMan.gltf");
+  viewer::ViewerOptions o = screenshot_options(path, "ragdoll-", 90);  // 3 s at the screenshots' 1/30 s
+  const std::filesystem::path out = o.screenshot_path;
+  auto st = viewer::run_viewer(o);
+  ASSERT_TRUE(st.has_value()) << st.error().message();
+  const int standing = top_of_model(read_png(out));
+  o.ragdoll = true;
+  st = viewer::run_viewer(o);
+  ASSERT_TRUE(st.has_value()) << st.error().message();
+  const int fallen = top_of_model(read_png(out));
+  std::printf("[ viewer   ] top of the model: row %d standing, row %d as a fallen ragdoll\n", standing, fallen);
+  // The camera framed the standing model at the first frame; lying, the model's top is far lower.
+  EXPECT_GT(fallen, standing + 100);
+  if (!std::getenv("ANIMA_KEEP_SCREENSHOT")) std::filesystem::remove(out);
+}
+
 }  // namespace
 }  // namespace anima

@@ -76,16 +76,19 @@ class World {
   // mask. Default: group 1, mask all.
   void set_collision_filter(int body, int group, int mask);
 
-  // Sweeps an upright capsule (a vertical segment of half length `half_height` between the cap
-  // centres around `center`, radius `radius`) by `displacement` against the static bodies: the
-  // first contact as the fraction of the way (0..1), with the surface's normal there.
+  // Where a ray or a sweep met a surface.
   struct SweepHit {
     float fraction = 1.0f;
     vec3 normal{0.0f, 1.0f, 0.0f};
     vec3 point{0.0f};
   };
+  // The first body the segment from -> to hits (static or dynamic), with where; -1 for none.
+  int raycast_body(const vec3& from, const vec3& to, SweepHit* hit = nullptr) const;
   // The first static surface on the segment from -> to (fraction along it, normal, point).
   std::optional<SweepHit> raycast_static(const vec3& from, const vec3& to) const;
+  // Sweeps an upright capsule (a vertical segment of half length `half_height` between the cap
+  // centres around `center`, radius `radius`) by `displacement` against the static bodies: the
+  // first contact as the fraction of the way (0..1), with the surface's normal there.
   std::optional<SweepHit> sweep_capsule(const vec3& center, float radius, float half_height, const vec3& displacement) const;
 
   // One fixed step of settings().step seconds (settings().substeps Bullet steps).

@@ -131,6 +131,8 @@ struct ViewRect {
 
 // The pixel a point projects to; nullopt behind the eye.
 std::optional<vec2> project_to_pixel(const render::Camera& camera, const ViewRect& view, const vec3& point);
+// The ray from the eye through a pixel: its origin (the eye) and unit direction.
+std::pair<vec3, vec3> ray_through_pixel(const render::Camera& camera, const ViewRect& view, vec2 pixel);
 // Model units one pixel spans at the point's depth (its distance along the view direction);
 // 0 behind the eye.
 float units_per_pixel(const render::Camera& camera, const ViewRect& view, const vec3& point);

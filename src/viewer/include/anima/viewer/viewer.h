@@ -42,6 +42,9 @@ struct ViewerOptions {
   // Adds a two-bone IK request at start, on the selected joint's limb (or a leg found by name),
   // so a screenshot shows the IK gizmos and the solve.
   bool ik_demo = false;
+  // Switches to the ragdoll after the first frame (the Physics panel's button), so a screenshot
+  // shows it fallen. Needs a humanoid.
+  bool ragdoll = false;
 };
 
 // Runs until the window closes (or the screenshot is written). Errors: no display, no 4.5 core
