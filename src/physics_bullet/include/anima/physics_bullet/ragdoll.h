@@ -27,7 +27,8 @@ enum class Facing : std::uint8_t { kUp, kDown };
 class Ragdoll {
  public:
   // Adds the bodies and joints to `world`, at the pose `model` (world-space model matrices of
-  // every skeleton joint; the description's rest pose when empty).
+  // every skeleton joint; the description's rest pose when empty). The world and the skeleton
+  // must outlive the ragdoll and stay where they are (it keeps pointers to them).
   static Result<Ragdoll> create(World& world, const Skeleton& skeleton, const RagdollDesc& desc,
                                 std::span<const mat4> model = {}, const PhysicsMaterial& material = {0.8f, 0.0f});
 
