@@ -132,6 +132,9 @@ Result<RagdollDesc> build_ragdoll_desc(const Skeleton& sk, std::span<const Skinn
 
   RagdollDesc desc;
   desc.parts = *parts;
+  if (opt.simple)
+    for (BodyPart p : {BodyPart::kSpine, BodyPart::kHandL, BodyPart::kHandR, BodyPart::kFootL, BodyPart::kFootR})
+      desc.parts.joint[static_cast<std::size_t>(p)] = -1;
   const HumanoidMap& map = desc.parts;
   const bool has_spine = map.joint_of(BodyPart::kSpine) >= 0;
   std::vector<mat4> model(n);
@@ -165,7 +168,25 @@ Result<RagdollDesc> build_ragdoll_desc(const Skeleton& sk, std::span<const Skinn
     }
   }
 
-  // Rest-pose skinned vertices, each to the body carrying its largest-weight joint.
+  // Which body each joint's vertices fit: the body of the part carrying the joint in the full
+  // 16-part ragdoll, when that part has a body here (else none: a dropped hand's vertices).
+  std::vector<int> full_part_body(n, -1);
+  for (std::size_t j = 0; j < n; ++j)
+    for (int a = int(j); a >= 0; a = sk.parent(std::size_t(a))) {
+      const BodyPart p = parts->part_of(a);
+      if (p == BodyPart::kCount) continue;
+      full_part_body[j] = body_of_part[std::size_t(p)];
+      break;
+    }
+  for (std::size_t j = 0; j < n; ++j)
+    if (full_part_body[j] < 0 && parts->part_of(int(j)) == BodyPart::kCount) {
+      // Above the pelvis (the root): the pelvis, as body_of_joint says.
+      bool below_a_part = false;
+      for (int a = int(j); a >= 0 && !below_a_part; a = sk.parent(std::size_t(a))) below_a_part = parts->part_of(a) != BodyPart::kCount;
+      if (!below_a_part) full_part_body[j] = desc.body_of_joint[j];
+    }
+  desc.fit_body_of_joint = full_part_body;
+  // Rest-pose skinned vertices, each to the body fitted to its largest-weight joint.
   std::vector<std::vector<vec3>> points(desc.bodies.size());
   for (const SkinnedMesh& mesh : meshes) {
     const std::uint32_t k = mesh.influences_per_vertex;
@@ -181,7 +202,9 @@ Result<RagdollDesc> build_ragdoll_desc(const Skeleton& sk, std::span<const Skinn
         p += (model[std::size_t(j)] * mesh.inverse_bind[std::size_t(j)] * vec4(mesh.positions[v], 1.0f)) * w;
         if (w > best) best = w, dominant = j;
       }
-      if (best > 0.0f) points[std::size_t(desc.body_of_joint[std::size_t(dominant)])].push_back(vec3(p));
+      // Fitted to the body whose part carries the vertex in the full ragdoll: a simple ragdoll's
+      // shin is not fattened by the foot it carries.
+      if (best > 0.0f && full_part_body[std::size_t(dominant)] >= 0) points[std::size_t(full_part_body[std::size_t(dominant)])].push_back(vec3(p));
     }
   }
 
@@ -197,7 +220,7 @@ Result<RagdollDesc> build_ragdoll_desc(const Skeleton& sk, std::span<const Skinn
     vec3 end = start;
     const BodyPart next = next_part(b.part, has_spine);
     if (next != BodyPart::kCount) {
-      end = pos(map.joint_of(next));
+      end = pos(parts->joint_of(next));  // the wrist or ankle even where the hand or foot has no body
     } else {
       // The centroid of the subtree's leaves: fingertips, the toe, the head's end.
       vec3 sum(0.0f);

@@ -111,7 +111,7 @@ Result<World> World::create(const WorldSettings& s) {
   // box rocks on a corner for seconds, 7 cm into the ground (the first test caught it): gather
   // several points per step by perturbing the shape, for planes and for convex pairs.
   impl->config.setPlaneConvexMultipointIterations(3, 3);
-  impl->config.setConvexConvexMultipointIterations(3, 3);
+  if (s.multipoint_convex) impl->config.setConvexConvexMultipointIterations(3, 3);
   impl->world.setGravity(bt(s.gravity));
   impl->world.getPairCache()->setOverlapFilterCallback(&impl->owner_filter);
   impl->world.getSolverInfo().m_numIterations = s.solver_iterations;

@@ -87,7 +87,10 @@ Result<RagdollDemoOutputs> render_ragdoll_demo(const Asset& asset, const Ragdoll
   std::vector<mat4> model(joints), previous(joints);
   ANIMA_CHECK(walk_pose(kWalkSeconds, local, model));
   const float hit_z = model[0][3].z;
-  ANIMA_TRY(physics::World world, physics::World::create({vec3(0.0f, -9.81f, 0.0f), 1.0f / 60.0f, 8, 20}));
+  physics::WorldSettings world_settings;
+  world_settings.substeps = 8;
+  world_settings.solver_iterations = 20;
+  ANIMA_TRY(physics::World world, physics::World::create(world_settings));
   ANIMA_TRY(const int ground_body, world.add_plane(physics::Plane{}));
   (void)ground_body;
   std::vector<vec3> level_positions;

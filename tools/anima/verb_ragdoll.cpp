@@ -45,7 +45,7 @@ void add_ragdoll_verb(CLI::App& app) {
   struct Options {
     std::string file, parts;
     float mass = 70.0f;
-    bool procedural = false, json = false;
+    bool procedural = false, json = false, simple = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* verb = app.add_subcommand("ragdoll", "Build the ragdoll of a humanoid asset and print its bodies and joints");
@@ -65,6 +65,7 @@ void add_ragdoll_verb(CLI::App& app) {
   file->excludes(proc);
   verb->add_option("--mass", opt->mass, "Total mass in kg (default 70)");
   verb->add_option("--parts", opt->parts, "JSON file of body part -> joint name overrides");
+  verb->add_flag("--simple", opt->simple, "11 bodies (no spine, hands, feet: Bullet's classic ragdoll) instead of 16");
   verb->add_flag("--json", opt->json, "Print JSON");
   add_verb(app, verb, [opt]() -> int {
     if (opt->file.empty() && !opt->procedural) return report_error(make_error("ragdoll needs a FILE (or --procedural)"));
@@ -72,6 +73,7 @@ void add_ragdoll_verb(CLI::App& app) {
     if (!asset) return report_error(asset.error());
     physics::RagdollOptions options;
     options.total_mass = opt->mass;
+    options.simple = opt->simple;
     if (!opt->parts.empty()) {
       auto parts = read_parts(opt->parts);
       if (!parts) return report_error(parts.error());

@@ -70,8 +70,8 @@ void check(const RagdollDesc& d, const Skeleton& s, std::span<const SkinnedMesh>
           p += model[m.joints[i]] * m.inverse_bind[m.joints[i]] * vec4(m.positions[v], 1.0f) * m.weights[i];
           if (m.weights[i] > best) best = m.weights[i], dominant = m.joints[i];
         }
-        if (best <= 0.0f) continue;
-        const auto bi = std::size_t(d.body_of_joint[std::size_t(dominant)]);
+        if (best <= 0.0f || d.fit_body_of_joint[std::size_t(dominant)] < 0) continue;
+        const auto bi = std::size_t(d.fit_body_of_joint[std::size_t(dominant)]);
         const RagdollBody& b = d.bodies[bi];
         ++all[bi];
         if (b.shape == BodyShape::kBox) {
@@ -155,6 +155,33 @@ TEST(RagdollDesc, ProceduralCharacter) {
   EXPECT_NEAR(h->bodies[0].mass, 2.0f * d->bodies[0].mass, 1e-3f);
   heavy.total_mass = 0.0f;
   EXPECT_FALSE(build_ragdoll_desc(asset->skeleton, asset->meshes, heavy).has_value());
+}
+
+TEST(RagdollDesc, SimpleRagdollsHaveElevenBodiesFittedLikeTheFullOnes) {
+  auto asset = procedural::make_humanoid();
+  ASSERT_TRUE(asset.has_value());
+  RagdollOptions o;
+  o.simple = true;
+  auto simple = build_ragdoll_desc(asset->skeleton, asset->meshes, o);
+  auto full = build_ragdoll_desc(asset->skeleton, asset->meshes);
+  ASSERT_TRUE(simple.has_value() && full.has_value());
+  ASSERT_EQ(simple->bodies.size(), 11u);
+  EXPECT_EQ(simple->joints.size(), 10u);
+  check(*simple, asset->skeleton, asset->meshes, "simple");
+  // The shins and forearms carry the feet and hands but are fitted to their own skin: the same
+  // capsules as in the full ragdoll (not fattened by a foot).
+  auto body = [](const RagdollDesc& d, BodyPart p) -> const RagdollBody& {
+    for (const RagdollBody& b : d.bodies)
+      if (b.part == p) return b;
+    return d.bodies[0];
+  };
+  for (BodyPart p : {BodyPart::kLowerLegL, BodyPart::kLowerArmR}) {
+    EXPECT_FLOAT_EQ(body(*simple, p).radius, body(*full, p).radius) << body_part_name(p);
+    EXPECT_FLOAT_EQ(body(*simple, p).length, body(*full, p).length) << body_part_name(p);
+  }
+  // The feet's joints follow the shins; their skin fitted no body.
+  EXPECT_EQ(simple->fit_body_of_joint[std::size_t(asset->skeleton.find("foot_l"))], -1);
+  EXPECT_EQ(simple->bodies[std::size_t(simple->body_of_joint[std::size_t(asset->skeleton.find("foot_l"))])].part, BodyPart::kLowerLegL);
 }
 
 TEST(RagdollDesc, ImportedRigs) {

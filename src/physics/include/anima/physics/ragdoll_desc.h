@@ -27,6 +27,9 @@ namespace anima::physics {
 struct RagdollOptions {
   float total_mass = 70.0f;  // kg, shared by volume
   PartOverrides overrides;   // see map_humanoid
+  // 11 bodies instead of 16 (Bullet's classic ragdoll): no spine, hands or feet; the forearms
+  // and shins carry them. Cheaper for crowds of background ragdolls.
+  bool simple = false;
 };
 
 enum class BodyShape : std::uint8_t { kCapsule, kBox };
@@ -67,6 +70,9 @@ struct RagdollDesc {
   // For every skeleton joint, the body that carries it (what it follows when the ragdoll drives
   // the skeleton).
   std::vector<int> body_of_joint;
+  // For every skeleton joint, the body whose shape was fitted to the skin it dominates (-1: none,
+  // a simple ragdoll's hands and feet); the same as body_of_joint for full ragdolls.
+  std::vector<int> fit_body_of_joint;
   float total_mass = 0.0f;
 };
 
