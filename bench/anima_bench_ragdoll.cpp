@@ -1,17 +1,25 @@
 // Ragdoll benchmarks (physics_bullet, Bullet 3.24):
-//   ragdoll_pyramid/bodies:B/multipoint:M  one 60 Hz step (1 Bullet step, 10 solver iterations) of 136
-//                       procedural-character ragdolls of B bodies (16: the full ragdoll, 2176
-//                       bodies; 11: the simple one, Bullet's classic ragdoll, 1496 bodies) dropped
-//                       in a triangle of 16 rows onto the ground: the mean over the 180 steps
-//                       of their first 3 s (each repetition a fresh pyramid); M 0: Bullet's
-//                       default contacts (as its benchmark), 1: World's default multipoint contacts. Bullet's classic stress case has 136 ragdolls
-//                       of 11 bodies; published about 4.5 ms per step on a 4-core desktop.
+//   ragdoll_pyramid/bodies:B  Bullet's classic stress case (its BenchmarkDemo's third test): 136
+//                       standing ragdolls in 16 rows, each row 6 units apart across, 7 units
+//                       above and 2 units behind the one below, scaled to the procedural
+//                       character (Bullet's 3.5-scaled ragdoll is 6.2 units tall, ours 1.8 m:
+//                       factor 0.29), dropped onto the ground, with Bullet's benchmark solver
+//                       settings (5 iterations, friction direction caching, default contacts).
+//                       B 11: the simple ragdoll (Bullet's classic 11-body ragdoll, 1496
+//                       bodies), 16: the full one (2176 bodies). The mean over the 300 steps of
+//                       the first 5 s (60 Hz, 1 Bullet step each): the drop, the top row's
+//                       landing at 2.5 s and the pile settling; each repetition a fresh pyramid.
+//                       Counters: the joints' mean and worst limit violation at the end (degrees).
+//   ragdoll_pile/bodies:B  the same 136 ragdolls packed 0.8 m apart in rows 2 m above each other,
+//                       so that they land on each other in one heap (much more contact), with
+//                       World's defaults (10 iterations, multipoint contacts); 180 steps (3 s).
 //   ragdoll_powered/N   one 60 Hz step of N ragdolls on the ground with every motor driven toward
 //                       a walk (the targets' sampling included), 1 substep
 // Run: build/bench/anima_bench --benchmark_filter='ragdoll_' --benchmark_repetitions=3
 //          --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -57,28 +65,51 @@ struct Scene {
   std::vector<Ragdoll> ragdolls;
 };
 
-std::unique_ptr<Scene> pyramid(bool simple, bool multipoint) {
+enum class Layout { kBulletPyramid, kDensePile };
+
+std::unique_ptr<Scene> make_scene(Layout layout, bool simple) {
   const Rig& r = rig();
   WorldSettings settings;
-  settings.multipoint_convex = multipoint;
+  if (layout == Layout::kBulletPyramid) {  // Bullet's BenchmarkDemo solver settings
+    settings.solver_iterations = 5;
+    settings.cache_friction_directions = true;
+    settings.multipoint_convex = false;
+  }
   auto scene = std::make_unique<Scene>(Scene{World::create(settings).value(), {}});
   (void)scene->world.add_plane(Plane{});
+  constexpr float kScale = 0.29f;  // Bullet's benchmark units to metres for a 1.8 m character
   for (int row = 0; row < 16; ++row)
     for (int i = 0; i < 16 - row; ++i) {
-      const vec3 at(float(i) * 0.8f + 0.4f * float(row) - 6.0f, 2.0f * float(row), float(row % 2) * 0.3f);
+      const float across = float(i) - 0.5f * float(16 - row);
+      const vec3 at = layout == Layout::kBulletPyramid
+                          ? vec3(6.0f * kScale * across, 0.25f + 7.0f * kScale * float(row), -2.0f * kScale * float(row))
+                          : vec3(float(i) * 0.8f + 0.4f * float(row) - 6.0f, 2.0f * float(row), float(row % 2) * 0.3f);
       scene->ragdolls.push_back(Ragdoll::create(scene->world, r.asset.skeleton, simple ? r.simple : r.desc, placed(r.asset.skeleton, at)).value());
     }
   return scene;
 }
 
-void ragdoll_pyramid(benchmark::State& state) {
-  // Exactly the 180 steps of one 3 s fall per run (Iterations below): every repetition times the
-  // same steps, from the drop to the pile settling.
-  auto scene = pyramid(state.range(0) == 11, state.range(1) != 0);
+// Steps the scene once per benchmark iteration (the Iterations below fix how many: every
+// repetition times the same steps of the same fall), then reports how well the joints held.
+void step_scene(benchmark::State& state, Layout layout) {
+  auto scene = make_scene(layout, state.range(0) == 11);
   for (auto _ : state) benchmark::DoNotOptimize(scene->world.step());
+  double sum = 0.0, worst = 0.0;
+  std::size_t joints = 0;
+  for (const Ragdoll& d : scene->ragdolls)
+    for (std::size_t j = 0; j < d.joint_count(); ++j, ++joints) {
+      const double v = glm::degrees(double(d.limit_violation(j)));
+      sum += v;
+      worst = std::max(worst, v);
+    }
+  state.counters["limit_mean_deg"] = sum / double(joints);
+  state.counters["limit_worst_deg"] = worst;
   state.SetLabel(std::to_string(scene->ragdolls.size()) + " ragdolls, " + std::to_string(scene->world.body_count() - 1) + " bodies, " +
                  std::to_string(scene->world.joint_count()) + " joints");
 }
+
+void ragdoll_pyramid(benchmark::State& state) { step_scene(state, Layout::kBulletPyramid); }
+void ragdoll_pile(benchmark::State& state) { step_scene(state, Layout::kDensePile); }
 
 void ragdoll_powered(benchmark::State& state) {
   const Rig& r = rig();
@@ -105,5 +136,6 @@ void ragdoll_powered(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(ragdoll_pyramid)->ArgNames({"bodies", "multipoint"})->ArgsProduct({{16, 11}, {0, 1}})->Iterations(180)->Unit(benchmark::kMillisecond);
+BENCHMARK(ragdoll_pyramid)->ArgName("bodies")->Arg(11)->Arg(16)->Iterations(300)->Unit(benchmark::kMillisecond);
+BENCHMARK(ragdoll_pile)->ArgName("bodies")->Arg(11)->Arg(16)->Iterations(180)->Unit(benchmark::kMillisecond);
 BENCHMARK(ragdoll_powered)->Arg(20)->Unit(benchmark::kMillisecond);

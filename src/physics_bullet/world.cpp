@@ -115,6 +115,7 @@ Result<World> World::create(const WorldSettings& s) {
   impl->world.setGravity(bt(s.gravity));
   impl->world.getPairCache()->setOverlapFilterCallback(&impl->owner_filter);
   impl->world.getSolverInfo().m_numIterations = s.solver_iterations;
+  if (s.cache_friction_directions) impl->world.getSolverInfo().m_solverMode |= SOLVER_ENABLE_FRICTION_DIRECTION_CACHING;
   return World(std::move(impl));
 }
 

@@ -84,6 +84,26 @@ TEST(World, EqualRunsAreBitIdentical) {
   EXPECT_LT(a[20].position.y, 0.5f + 0.45f * 19.0f - 1.0f);
 }
 
+// A box sent sliding at 3 m/s stops after v^2 / (2 mu g) (Coulomb friction; Bullet multiplies
+// the two materials' coefficients), with friction directions rebuilt or cached between steps.
+TEST(World, SlidingBoxStopsAtTheCoulombDistance) {
+  for (const bool cached : {false, true}) {
+    WorldSettings s;
+    s.cache_friction_directions = cached;
+    World w = make(s);
+    ASSERT_TRUE(w.add_plane(Plane{}, PhysicsMaterial{0.5f, 0.0f}).has_value());
+    const int b = *w.add_box(Obb{vec3(0.0f, 0.2f, 0.0f), mat3(1.0f), vec3(0.3f, 0.2f, 0.2f)}, 3.0f, PhysicsMaterial{1.0f, 0.0f});
+    for (int i = 0; i < 10; ++i) ASSERT_TRUE(w.step().has_value());  // settle on its face
+    const float x0 = w.state(b).position.x;
+    w.set_velocity(b, vec3(3.0f, 0.0f, 0.0f), vec3(0.0f));
+    for (int i = 0; i < 120; ++i) ASSERT_TRUE(w.step().has_value());
+    const float expected = 3.0f * 3.0f / (2.0f * 0.5f * 9.81f);  // 0.917 m
+    EXPECT_NEAR(w.state(b).position.x - x0, expected, 0.05f * expected) << (cached ? "cached" : "rebuilt");
+    EXPECT_LT(glm::length(w.state(b).linear_velocity), 1e-3f);
+    EXPECT_NEAR(w.state(b).position.z, 0.0f, 0.005f);  // straight on (measured 2 mm sideways)
+  }
+}
+
 TEST(World, ImpulsesAndInterpolation) {
   WorldSettings s;
   s.gravity = vec3(0.0f);

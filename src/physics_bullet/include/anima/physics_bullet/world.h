@@ -22,9 +22,13 @@ struct WorldSettings {
   int solver_iterations = 10;  // sequential-impulse iterations per step
   // Several contact points per step between convex bodies too (always for convex shapes on
   // planes): boxes rest flat on boxes sooner and sink less into them (a ragdoll's boxes 9 mm into
-  // steps instead of 22 mm), at about a third more time in crowded scenes (the ragdoll pyramid:
-  // 43 ms per step against 28 ms).
+  // steps instead of 22 mm), at about a third more time in crowded scenes (a dense pile of 136
+  // ragdolls: 43 ms per step against 28 ms).
   bool multipoint_convex = true;
+  // Keep each contact's friction directions from step to step instead of rebuilding them (Bullet's
+  // SOLVER_ENABLE_FRICTION_DIRECTION_CACHING, as its own benchmarks run): a little cheaper in
+  // crowds of contacts, and the same behaviour in practice.
+  bool cache_friction_directions = false;
 };
 
 struct BodyState {
