@@ -333,6 +333,24 @@ std::string trim_period(std::string s) {
   return s;
 }
 
+// Assimp quotes the rest of the file after a parse error ("Cannot parse string \"<all of it>\"
+// as a real number"): keep the first `keep` characters of every quoted part.
+std::string shorten_quotes(const std::string& s, std::size_t keep = 48) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const std::size_t open = s.find('"', i);
+    const std::size_t close = open == std::string::npos ? std::string::npos : s.find('"', open + 1);
+    if (close == std::string::npos) return out + s.substr(i);
+    out += s.substr(i, open + 1 - i);
+    const std::string quoted = s.substr(open + 1, close - open - 1);
+    out += quoted.size() > keep ? quoted.substr(0, keep) + "..." : quoted;
+    out += '"';
+    i = close + 1;
+  }
+  return out;
+}
+
 // "nodes[12]" (Assimp's glTF name for an unnamed node) -> "node_12", as the tinygltf path names it.
 std::string joint_name_of(const std::string& raw) {
   if (raw.size() > 7 && raw.compare(0, 6, "nodes[") == 0 && raw.back() == ']') {
@@ -1032,7 +1050,7 @@ Result<Asset> Importer::run() {
   const unsigned steps = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_GenNormals |
                          aiProcess_FlipUVs;
   auto failed = [&]() {
-    const std::string what = trim_period(importer_.GetErrorString());
+    const std::string what = shorten_quotes(trim_period(importer_.GetErrorString()));
     return error(what.empty() ? "Assimp could not read the file" : what);
   };
   try {

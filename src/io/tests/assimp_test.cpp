@@ -420,6 +420,24 @@ TEST(AssimpImport, KwxportCubeHasVertexColours) {
   for (const auto& m : a.materials) EXPECT_EQ(m.base_color_image, -1);
 }
 
+// A parse error deep in a big file: the message names what is wrong, without quoting the rest of
+// the file (Assimp's own message does).
+TEST(AssimpImport, ParseErrorsStayShort) {
+  std::string text = "xof 0303txt 0032\nFrame Root {\n FrameTransformMatrix { 1.0,0.0,0.0,0.0,0.0,1.0,0.0,0.0,0.0,0.0,1.0,0.0,0.0,0.0,0.0,1.0;; }\n";
+  text += " Frame Bone {\n  FrameTransformMatrix { 1.0,0.0,oops;; }\n }\n";
+  for (int i = 0; i < 2000; ++i) text += " Frame F" + std::to_string(i) + " { }\n";
+  text += "}\n";
+  const fs::path p = fs::temp_directory_path() / "anima_assimp_bad_number.x";
+  ASSERT_TRUE(write_file_atomic(p, std::vector<std::uint8_t>(text.begin(), text.end())).has_value());
+  auto r = io::load_assimp(p);
+  fs::remove(p);
+  ASSERT_FALSE(r.has_value());
+  const std::string m = r.error().message();
+  EXPECT_NE(m.find("anima_assimp_bad_number.x"), std::string::npos) << m;
+  EXPECT_NE(m.find("oops"), std::string::npos) << m;
+  EXPECT_LT(m.size(), 300u) << m;
+}
+
 // A hand-written .x without AnimTicksPerSecond, keys not starting at 0 and a duplicate key.
 TEST(AssimpImport, XWithoutTicksPerSecondUsesTheDirectXDefault) {
   const std::string text = R"(xof 0303txt 0032

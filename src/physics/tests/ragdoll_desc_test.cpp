@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
 
+#include "anima/core/file.h"
 #include "anima/core/test_support.h"
 #include "anima/io/io.h"
 #include "anima/physics/ragdoll_desc.h"
@@ -197,6 +201,137 @@ TEST(RagdollDesc, ImportedRigs) {
     if (a->meshes.empty()) {
       for (const RagdollBody& b : d->bodies) EXPECT_EQ(b.vertex_count, 0u);  // sized from the bones
     }
+  }
+}
+
+// The book's characters are DirectX .x files from 3ds Max's Biped ("Bip01_L_Thigh"): the
+// procedural character written as such a file (left-handed, as D3D exporters write it: z
+// mirrored, windings flipped; frames with FrameTransformMatrix, a skinned Mesh with
+// SkinWeights), loaded back through Assimp, gives the same parts and the same ragdoll.
+// Numbers always with a decimal point: Assimp reads "1,0" as the decimal 1.0.
+void fixed(std::ostringstream& o) {
+  o.setf(std::ios::fixed);
+  o.precision(7);
+}
+
+std::string x_matrix(const mat4& right_handed) {
+  const mat4 s = glm::scale(mat4(1.0f), vec3(1.0f, 1.0f, -1.0f));
+  const mat4 m = s * right_handed * s;  // D3D lists row vectors' matrices row by row: glm's column order
+  std::ostringstream o;
+  fixed(o);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) o << m[c][r] << (c == 3 && r == 3 ? ";;" : ",");
+  return o.str();
+}
+
+std::string biped_x_file(const Asset& a, const std::map<std::string, std::string>& biped) {
+  const Skeleton& sk = a.skeleton;
+  std::ostringstream x;
+  fixed(x);
+  x << "xof 0303txt 0032\n";
+  const auto frame = [&](auto&& self, std::size_t j, int depth) -> void {
+    const std::string pad(std::size_t(depth), ' ');
+    x << pad << "Frame " << biped.at(sk.name(j)) << " {\n" << pad << " FrameTransformMatrix { " << x_matrix(sk.rest_pose()[j].to_matrix()) << " }\n";
+    for (std::size_t c = 0; c < sk.joint_count(); ++c)
+      if (sk.parent(c) == int(j)) self(self, c, depth + 1);
+    x << pad << "}\n";
+  };
+  x << "Frame Scene_Root {\n FrameTransformMatrix { " << x_matrix(mat4(1.0f)) << " }\n";
+  frame(frame, 0, 1);
+  for (const SkinnedMesh& m : a.meshes) {
+    x << " Mesh " << m.name << " {\n  " << m.vertex_count() << ";\n";
+    for (std::size_t v = 0; v < m.vertex_count(); ++v)
+      x << "  " << m.positions[v].x << ";" << m.positions[v].y << ";" << -m.positions[v].z << ";" << (v + 1 < m.vertex_count() ? "," : ";") << "\n";
+    x << "  " << m.triangle_count() << ";\n";
+    for (std::size_t t = 0; t < m.triangle_count(); ++t)
+      x << "  3;" << m.indices[3 * t] << "," << m.indices[3 * t + 2] << "," << m.indices[3 * t + 1] << ";" << (t + 1 < m.triangle_count() ? "," : ";") << "\n";
+    if (!m.normals.empty()) {
+      x << "  MeshNormals {\n  " << m.vertex_count() << ";\n";
+      for (std::size_t v = 0; v < m.vertex_count(); ++v)
+        x << "  " << m.normals[v].x << ";" << m.normals[v].y << ";" << -m.normals[v].z << ";" << (v + 1 < m.vertex_count() ? "," : ";") << "\n";
+      x << "  " << m.triangle_count() << ";\n";
+      for (std::size_t t = 0; t < m.triangle_count(); ++t)
+        x << "  3;" << m.indices[3 * t] << "," << m.indices[3 * t + 2] << "," << m.indices[3 * t + 1] << ";" << (t + 1 < m.triangle_count() ? "," : ";") << "\n";
+      x << "  }\n";
+    }
+    std::vector<std::vector<std::pair<std::size_t, float>>> by_joint(sk.joint_count());
+    for (std::size_t v = 0; v < m.vertex_count(); ++v)
+      for (std::uint32_t k = 0; k < m.influences_per_vertex; ++k) {
+        const float w = m.weights[v * m.influences_per_vertex + k];
+        if (w >= 1e-7f) by_joint[m.joints[v * m.influences_per_vertex + k]].push_back({v, w});
+      }
+    // Influences under 1e-7 are dropped: Assimp renormalizes nothing, but the importer does.
+    std::size_t bones = 0;
+    for (const auto& b : by_joint) bones += !b.empty();
+    x << "  XSkinMeshHeader { " << m.influences_per_vertex << "; " << 3 * m.influences_per_vertex << "; " << bones << "; }\n";
+    for (std::size_t j = 0; j < sk.joint_count(); ++j) {
+      if (by_joint[j].empty()) continue;
+      x << "  SkinWeights {\n   \"" << biped.at(sk.name(j)) << "\";\n   " << by_joint[j].size() << ";\n   ";
+      for (std::size_t i = 0; i < by_joint[j].size(); ++i) x << by_joint[j][i].first << (i + 1 < by_joint[j].size() ? "," : ";\n   ");
+      for (std::size_t i = 0; i < by_joint[j].size(); ++i) x << by_joint[j][i].second << (i + 1 < by_joint[j].size() ? "," : ";\n   ");
+      x << x_matrix(m.inverse_bind[j]) << "\n  }\n";
+    }
+    x << " }\n";
+  }
+  x << "}\n";
+  return x.str();
+}
+
+TEST(RagdollDesc, DirectXFileWithBipedNames) {
+  auto asset = procedural::make_humanoid();
+  ASSERT_TRUE(asset.has_value());
+  std::map<std::string, std::string> biped;
+  for (const std::string side : {"l", "r"}) {
+    const std::string s = side == "l" ? "Bip01_L_" : "Bip01_R_";
+    for (const auto& [ours, max] : std::map<std::string, std::string>{{"shoulder", "Clavicle"}, {"upper_arm", "UpperArm"}, {"lower_arm", "Forearm"},
+                                                                        {"hand", "Hand"}, {"fingers", "Finger1"}, {"thumb", "Finger0"},
+                                                                        {"upper_leg", "Thigh"}, {"lower_leg", "Calf"}, {"foot", "Foot"}, {"toe", "Toe0"}})
+      biped[ours + "_" + side] = s + max;
+  }
+  for (const auto& [ours, max] : std::map<std::string, std::string>{{"root", "Bip01"}, {"hips", "Bip01_Pelvis"}, {"spine", "Bip01_Spine"},
+                                                                      {"chest", "Bip01_Spine1"}, {"neck", "Bip01_Neck"}, {"head", "Bip01_Head"},
+                                                                      {"head_end", "Bip01_HeadNub"}})
+    biped[ours] = max;
+  ASSERT_EQ(biped.size(), asset->skeleton.joint_count());
+  const std::string text = biped_x_file(*asset, biped);
+  const auto path = std::filesystem::temp_directory_path() / "anima_biped_ragdoll.x";
+  ASSERT_TRUE(write_file_atomic(path, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size())).has_value());
+  auto x = io::load(path);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(x.has_value()) << x.error().message();
+  ASSERT_EQ(x->meshes.size(), asset->meshes.size());
+  EXPECT_EQ(x->meshes[0].vertex_count(), asset->meshes[0].vertex_count());
+
+  // The skeleton came back: every joint where it was.
+  const Skeleton& ours = asset->skeleton;
+  for (std::size_t j = 0; j < ours.joint_count(); ++j) {
+    const int k = x->skeleton.find(biped.at(ours.name(j)));
+    ASSERT_GE(k, 0) << biped.at(ours.name(j));
+    EXPECT_LT(glm::distance(model_position(ours, int(j)), model_position(x->skeleton, k)), 1e-4f) << biped.at(ours.name(j));
+  }
+  // The same parts, found without our names, and the same ragdoll.
+  auto mine = build_ragdoll_desc(ours, asset->meshes);
+  auto d = build_ragdoll_desc(x->skeleton, x->meshes);
+  ASSERT_TRUE(mine.has_value() && d.has_value()) << (d ? "" : d.error().message());
+  check(*d, x->skeleton, x->meshes, "biped .x");
+  ASSERT_EQ(d->bodies.size(), mine->bodies.size());
+  for (std::size_t i = 0; i < d->bodies.size(); ++i) {
+    const RagdollBody &a = mine->bodies[i], &b = d->bodies[i];
+    const char* part = body_part_name(a.part);
+    EXPECT_EQ(x->skeleton.name(std::size_t(b.joint)), biped.at(ours.name(std::size_t(a.joint)))) << part;
+    EXPECT_EQ(a.shape, b.shape) << part;
+    // Within a vertex or two: weights near a tie (0.5 / 0.5) can change which is largest at the
+    // file's 7 decimals (measured: one vertex on the pelvis and one on the left thigh).
+    EXPECT_LE(std::max(a.vertex_count, b.vertex_count) - std::min(a.vertex_count, b.vertex_count), 2u) << part;
+    EXPECT_NEAR(a.mass, b.mass, 0.01f * a.mass) << part;
+    EXPECT_LT(glm::distance(a.box.center, b.box.center), 1e-3f) << part;
+    EXPECT_NEAR(a.radius, b.radius, 1e-3f) << part;
+    EXPECT_NEAR(a.length, b.length, 1e-3f) << part;
+  }
+  ASSERT_EQ(d->joints.size(), mine->joints.size());
+  for (std::size_t i = 0; i < d->joints.size(); ++i) {
+    EXPECT_EQ(d->joints[i].type, mine->joints[i].type);
+    EXPECT_LT(glm::distance(d->joints[i].pivot, mine->joints[i].pivot), 1e-3f);
   }
 }
 
