@@ -180,8 +180,9 @@ Facing Ragdoll::facing() const {
 }
 
 mat4 Ragdoll::get_up_root(float ground_height) const {
-  // Heading: from the pelvis toward the head, on the ground: a character gets up facing the way
-  // its head lies.
+  // Heading, on the ground: from the pelvis toward the head when face down (a character pushes
+  // up and rises facing the way its head lies), toward the feet when face up (it sits up and
+  // rises facing the way its feet lie).
   std::size_t head = 0;
   for (std::size_t i = 0; i < desc_.bodies.size(); ++i)
     if (desc_.bodies[i].part == BodyPart::kHead) head = i;
@@ -190,6 +191,7 @@ mat4 Ragdoll::get_up_root(float ground_height) const {
   vec3 heading = (top - pelvis) - up * glm::dot(top - pelvis, up);
   if (glm::length(heading) < 1e-4f) heading = desc_.parts.forward;
   heading = glm::normalize(heading);
+  if (facing() == Facing::kUp) heading = -heading;
   // Turn the rest pose's forward onto the heading about up.
   const vec3 f = desc_.parts.forward;
   const float angle = std::atan2(glm::dot(glm::cross(f, heading), up), glm::dot(f, heading));

@@ -11,6 +11,7 @@
 
 #include "anima/clip/clip.h"
 #include "anima/physics_bullet/ragdoll.h"
+#include "anima/procedural/humanoid.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
 #include "anima/render/renderer.h"
@@ -20,7 +21,8 @@ namespace anima::render {
 namespace {
 
 constexpr float kWalkSeconds = 1.5f;  // then the hit
-constexpr float kGetUpSeconds = 1.0f;
+constexpr float kGetUpBlendSeconds = 0.5f;  // from the ragdoll's pose into the get-up clip
+constexpr float kStandSeconds = 0.3f;       // standing still at the end
 constexpr float kStepRise = 0.15f, kStepDepth = 0.35f;
 constexpr int kSteps = 5;
 
@@ -57,10 +59,18 @@ void add_box(const physics::Obb& b, const vec4& color, std::vector<vec3>& positi
 
 Result<RagdollDemoOutputs> render_ragdoll_demo(const Asset& asset, const RagdollDemoSettings& settings) {
   ANIMA_CHECK(check_demo_settings(settings.width, settings.height, settings.seconds, settings.fps, settings.sheet_frames));
-  if (settings.seconds < kWalkSeconds + 2.0f + kGetUpSeconds)
-    return make_error("the ragdoll demo needs at least " + std::to_string(int(std::ceil(kWalkSeconds + 2.0f + kGetUpSeconds))) + " seconds");
   const int walk_clip = asset.find_clip("walk");
   if (walk_clip < 0) return make_error("the ragdoll demo needs the procedural humanoid (a 'walk' clip)");
+  // Get-up clips: the asset's own when it has them, else the procedural ones.
+  std::vector<Clip> get_up;
+  for (const procedural::GetUpFrom from : {procedural::GetUpFrom::kFront, procedural::GetUpFrom::kBack}) {
+    ANIMA_TRY(Clip c, procedural::make_get_up_clip(from));
+    const int own = asset.find_clip(c.name);
+    get_up.push_back(own >= 0 ? asset.clips[std::size_t(own)] : std::move(c));
+  }
+  const float get_up_seconds = std::max(get_up[0].duration_s, get_up[1].duration_s) + kStandSeconds;
+  if (settings.seconds < kWalkSeconds + 2.0f + get_up_seconds)
+    return make_error("the ragdoll demo needs at least " + std::to_string(int(std::ceil(kWalkSeconds + 2.0f + get_up_seconds))) + " seconds");
   const Clip& walk = asset.clips[static_cast<std::size_t>(walk_clip)];
   const Skeleton& sk = asset.skeleton;
   const std::size_t joints = sk.joint_count();
@@ -111,14 +121,15 @@ Result<RagdollDemoOutputs> render_ragdoll_demo(const Asset& asset, const Ragdoll
   }
 
   ANIMA_TRY(physics::RagdollDesc desc, physics::build_ragdoll_desc(sk, asset.meshes));
-  std::vector<Transform> getup_from(joints), getup_to(sk.rest_pose().begin(), sk.rest_pose().end());
+  std::vector<Transform> getup_from(joints), getup_clip_pose(joints);
+  const Clip* getup_clip = nullptr;
 
   // Pass 1: simulate every frame's pose (two 60 Hz physics steps per 30 fps frame).
   const int frames = static_cast<int>(std::lround(settings.seconds * float(settings.fps)));
   stats.frames = frames;
   stats.hit_time_s = kWalkSeconds;
   const float dt = 1.0f / float(settings.fps);
-  const float get_up_start = settings.seconds - kGetUpSeconds - 0.5f;
+  const float get_up_start = settings.seconds - get_up_seconds;
   std::vector<mat4> models(std::size_t(frames) * joints);
   std::vector<Bounds> bounds(static_cast<std::size_t>(frames));
   std::optional<physics::Ragdoll> ragdoll;
@@ -185,24 +196,38 @@ Result<RagdollDemoOutputs> render_ragdoll_demo(const Asset& asset, const Ragdoll
       if (!getting_up) {
         ANIMA_CHECK(ragdoll->write_pose(local, model));
         if (t >= get_up_start) {
-          // Get up: from the ragdoll's pose into a standing pose placed where it lies.
+          // Get up: the clip for how it lies, placed where it lies, blended in from the ragdoll's pose.
           getting_up = true;
-          stats.facing = ragdoll->facing() == physics::Facing::kUp ? "up" : "down";
+          const bool up = ragdoll->facing() == physics::Facing::kUp;
+          stats.facing = up ? "up" : "down";
+          getup_clip = &get_up[up ? 1 : 0];
+          stats.get_up_clip = getup_clip->name;
           const vec3 pelvis = world.state(ragdoll->world_body(0)).position;
           const auto below = world.raycast_static(pelvis + vec3(0.0f, 0.05f, 0.0f), pelvis - vec3(0.0f, 2.0f, 0.0f));
           ground = below ? below->point.y : 0.0f;
           stats.get_up_ground_m = ground;
           getup_root = ragdoll->get_up_root(ground);
           ANIMA_CHECK(skeleton::model_to_local(sk, model, getup_from));
-          getup_to[0] = compose(decompose(getup_root), sk.rest_pose()[0]);
+          // How well the clip's first frame matches how the ragdoll lies: the angle between the
+          // chest's front in both (the other clip's would point the opposite way).
+          ANIMA_CHECK(clip::sample(*getup_clip, sk, 0.0f, getup_clip_pose));
+          getup_clip_pose[0] = compose(decompose(getup_root), getup_clip_pose[0]);
+          std::vector<mat4> first(joints);
+          ANIMA_CHECK(skeleton::local_to_model(sk, getup_clip_pose, first));
+          const std::size_t chest = std::size_t(desc.parts.joint[std::size_t(physics::BodyPart::kChest)]);
+          const vec3 a = glm::normalize(glm::mat3(model[chest]) * desc.parts.forward), b = glm::normalize(glm::mat3(first[chest]) * desc.parts.forward);
+          stats.get_up_front_mismatch_deg = glm::degrees(std::acos(std::clamp(glm::dot(a, b), -1.0f, 1.0f)));
         }
       }
       if (getting_up) {
-        const float w = smoothstep((t - get_up_start) / kGetUpSeconds);
+        const float since = t - get_up_start;
+        ANIMA_CHECK(clip::sample(*getup_clip, sk, std::min(since, getup_clip->duration_s), getup_clip_pose));
+        getup_clip_pose[0] = compose(decompose(getup_root), getup_clip_pose[0]);
+        const float w = smoothstep(since / kGetUpBlendSeconds);
         for (std::size_t j = 0; j < joints; ++j) {
-          local[j].translation = glm::mix(getup_from[j].translation, getup_to[j].translation, w);
-          local[j].rotation = nlerp_shortest(getup_from[j].rotation, getup_to[j].rotation, w);
-          local[j].scale = glm::mix(getup_from[j].scale, getup_to[j].scale, w);
+          local[j].translation = glm::mix(getup_from[j].translation, getup_clip_pose[j].translation, w);
+          local[j].rotation = nlerp_shortest(getup_from[j].rotation, getup_clip_pose[j].rotation, w);
+          local[j].scale = glm::mix(getup_from[j].scale, getup_clip_pose[j].scale, w);
         }
         ANIMA_CHECK(skeleton::local_to_model(sk, local, model));
       }

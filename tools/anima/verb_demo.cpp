@@ -121,7 +121,7 @@ int run_demo_ik(const IkOptions& opt) {
 }
 
 struct RagdollOptions {
-  FilmOptions film{"out", "960x540", 7.0f, 30, false};
+  FilmOptions film{"out", "960x540", 8.0f, 30, false};  // time to fall, lie still and get up
   bool json = false;
 };
 
@@ -132,9 +132,10 @@ int run_demo_ragdoll(const RagdollOptions& opt) {
       [](const render::RagdollDemoStats& s, double seconds) {
         std::fprintf(stderr,
                      "anima: demo ragdoll: %d frames, %.1f s; hit at %.1f s (the switch moved joints %.2f mm), at rest at %.1f s, "
-                     "bodies at most %.1f mm into the ground, joints at most %.2f deg past their limits; got up face %s on %.2f m\n",
+                     "bodies at most %.1f mm into the ground, joints at most %.2f deg past their limits; lay face %s, got up with %s "
+                     "(its chest %.0f deg from the first frame's) on %.2f m\n",
                      s.frames, seconds, s.hit_time_s, s.switch_jump_m * 1000.0f, s.rest_time_s, s.deepest_m * 1000.0f, s.worst_limit_deg,
-                     s.facing.c_str(), s.get_up_ground_m);
+                     s.facing.c_str(), s.get_up_clip.c_str(), s.get_up_front_mismatch_deg, s.get_up_ground_m);
       },
       [](const render::RagdollDemoStats& s) {
         return nlohmann::ordered_json{{"frames", s.frames},
@@ -144,6 +145,8 @@ int run_demo_ragdoll(const RagdollOptions& opt) {
                                       {"deepest_m", round_to(s.deepest_m, 1e5)},
                                       {"worst_limit_deg", round_to(s.worst_limit_deg, 1e3)},
                                       {"facing", s.facing},
+                                      {"get_up_clip", s.get_up_clip},
+                                      {"get_up_front_mismatch_deg", round_to(s.get_up_front_mismatch_deg, 1e2)},
                                       {"get_up_ground_m", round_to(s.get_up_ground_m, 1e4)},
                                       {"final_hips_height_m", round_to(s.final_hips_height_m, 1e4)}};
       });
@@ -191,13 +194,13 @@ void add_demo_verb(CLI::App& app) {
   rd->footer(
       "The procedural character walks toward a flight of steps and is shoved from behind at 1.5 s: a ragdoll\n"
       "(Bullet; one body per body part fitted to its skin, hinge knees and elbows, cone-twist elsewhere) takes\n"
-      "over its pose and motion, falls onto the steps and comes to rest; then its pose blends into a standing\n"
-      "pose placed where it lies (face up or down from its chest), on the step it landed on. Writes\n"
+      "over its pose and motion, falls onto the steps and comes to rest; then its pose blends into a get-up\n"
+      "clip (from the front or the back, as its chest faces) placed where it lies, on the step it landed on. Writes\n"
       "DIR/demo_ragdoll.mp4 (needs ffmpeg) and DIR/demo_ragdoll.png. --json prints what was measured: the\n"
       "switch's joint jump, the deepest body, the worst joint past its limits, when it came to rest, facing.\n"
       "Examples:\n"
       "  anima demo ragdoll\n"
-      "  anima demo ragdoll --seconds 5 --size 320x180 --no-video --json");
+      "  anima demo ragdoll --seconds 8 --size 320x180 --no-video --json");
   add_film_options(rd, rd_opt->film);
   rd->add_flag("--json", rd_opt->json, "Print the measurements as JSON on stdout");
 

@@ -277,7 +277,8 @@ TEST(Ragdoll, LyingFaceUpOrDownAndWhereToGetUp) {
     w.apply_impulse(chest, vec3(0.0f, 0.0f, push), w.state(chest).position);
     for (int i = 0; i < 180; ++i) ASSERT_TRUE(w.step().has_value());
     EXPECT_EQ(r->facing(), push < 0.0f ? Facing::kUp : Facing::kDown) << push;
-    // The get-up root puts the rest pose's pelvis over the ragdoll's and faces it where the head lies.
+    // The get-up root puts the rest pose's pelvis over the ragdoll's and faces it where the head
+    // lies (face down) or the feet (face up).
     const mat4 root = r->get_up_root();
     std::vector<mat4> standing(sk.joint_count());
     ASSERT_TRUE(skeleton::local_to_model(sk, sk.rest_pose(), standing, root).has_value());
@@ -287,7 +288,7 @@ TEST(Ragdoll, LyingFaceUpOrDownAndWhereToGetUp) {
     EXPECT_NEAR(stood.z, pelvis.z, 1e-3f);
     const vec3 forward = vec3(root * vec4(c.desc.parts.forward, 0.0f));
     const vec3 to_head = glm::normalize(vec3(head.x - pelvis.x, 0.0f, head.z - pelvis.z));
-    EXPECT_GT(glm::dot(forward, to_head), 0.999f);
+    EXPECT_GT(glm::dot(forward, to_head) * (r->facing() == Facing::kUp ? -1.0f : 1.0f), 0.999f);
     // It fell the way it was pushed: backward, the head lies behind (-z); forward, ahead (+z).
     EXPECT_GT(to_head.z * push, 0.0f);
   }

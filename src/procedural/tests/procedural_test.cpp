@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 #include <utility>
@@ -510,6 +511,82 @@ TEST(ProceduralAsset, SkinnedBodyStaysAboveGroundWhileWalking) {
     }
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Get-up clips
+
+class GetUpTest : public ::testing::TestWithParam<procedural::GetUpFrom> {};
+
+TEST_P(GetUpTest, FromLyingFlatToStandingWithoutGoingThroughTheFloor) {
+  const bool front = GetParam() == procedural::GetUpFrom::kFront;
+  auto asset = procedural::make_humanoid(options_for(1.8f, 1));
+  ASSERT_TRUE(asset.has_value());
+  const Skeleton& sk = asset->skeleton;
+  auto c = procedural::make_get_up_clip(GetParam());
+  ASSERT_TRUE(c.has_value()) << c.error().message();
+  ASSERT_TRUE(c->validate(sk).has_value());
+  EXPECT_NEAR(c->duration_s, front ? 2.9f : 2.5f, 1e-4f);
+  std::vector<Transform> local(sk.joint_count());
+
+  // First frame: flat on the ground (every joint under 30 cm), the chest's front down (front) or
+  // up (back), the head ahead (+z, front) or behind (-z, back) of the hips.
+  ASSERT_TRUE(clip::sample(*c, sk, 0.0f, local).has_value());
+  auto model = model_pose(sk, local);
+  for (std::size_t j = 0; j < sk.joint_count(); ++j) EXPECT_LT(position(model[j]).y, 0.30f) << sk.name(j);
+  const vec3 chest_front = glm::mat3(model[std::size_t(sk.find("chest"))]) * vec3(0, 0, 1);
+  EXPECT_GT(front ? -chest_front.y : chest_front.y, 0.95f);
+  const float head_z = position(model[std::size_t(sk.find("head"))]).z - position(model[std::size_t(sk.find("hips"))]).z;
+  EXPECT_GT(front ? head_z : -head_z, 0.6f);
+
+  // Last frame: the rest pose, only the root moved along z.
+  ASSERT_TRUE(clip::sample(*c, sk, c->duration_s, local).has_value());
+  for (std::size_t j = 0; j < sk.joint_count(); ++j) {
+    EXPECT_GT(std::abs(glm::dot(local[j].rotation, sk.rest_pose()[j].rotation)), 1.0f - 1e-6f) << sk.name(j);
+    if (j > 0) {
+      EXPECT_LT(glm::distance(local[j].translation, sk.rest_pose()[j].translation), 1e-5f) << sk.name(j);
+    }
+  }
+  EXPECT_LT(std::abs(local[0].translation.x) + std::abs(local[0].translation.y), 1e-6f);
+
+  // In between, at 100 Hz: the skin never more than 3 cm into the floor (joints stay above it),
+  // no joint faster than 4 m/s (no jumps), the hips never lower than at the start.
+  const SkinnedMesh& m = asset->meshes[0];
+  std::vector<mat4> palette(sk.joint_count());
+  std::vector<vec3> pos(m.vertex_count());
+  std::vector<mat4> last;
+  float lowest_skin = 1e9f, lowest_joint = 1e9f, fastest = 0.0f, start_hips = 0.0f, lowest_hips = 1e9f;
+  const int n = static_cast<int>(c->duration_s * 100.0f);
+  for (int i = 0; i <= n; ++i) {
+    const float t = std::min(c->duration_s, 0.01f * float(i));
+    ASSERT_TRUE(clip::sample(*c, sk, t, local).has_value());
+    model = model_pose(sk, local);
+    ASSERT_TRUE(skin::build_palette(model, m.inverse_bind, palette).has_value());
+    ASSERT_TRUE(skin::make_skinning_job(m, palette, pos).run().has_value());
+    for (const vec3& p : pos) lowest_skin = std::min(lowest_skin, p.y);
+    for (std::size_t j = 1; j < model.size(); ++j) lowest_joint = std::min(lowest_joint, position(model[j]).y);  // all but the root, on the ground
+    const float hips = position(model[std::size_t(sk.find("hips"))]).y;
+    if (i == 0) start_hips = hips;
+    lowest_hips = std::min(lowest_hips, hips);
+    if (!last.empty())
+      for (std::size_t j = 0; j < model.size(); ++j) fastest = std::max(fastest, glm::distance(position(model[j]), position(last[j])) / 0.01f);
+    last = model;
+  }
+  EXPECT_GT(lowest_skin, -0.03f);
+  EXPECT_GT(lowest_joint, 0.0f);
+  EXPECT_LT(fastest, 4.0f);
+  EXPECT_GT(lowest_hips, start_hips - 1e-4f);
+  std::printf("get up from the %s: skin %.3f m, joints %.3f m lowest; fastest joint %.2f m/s\n", front ? "front" : "back", lowest_skin,
+              lowest_joint, fastest);
+
+  // Taller characters take longer (sqrt of the height) and move further.
+  auto tall = procedural::make_get_up_clip(GetParam(), options_for(2.2f));
+  ASSERT_TRUE(tall.has_value());
+  EXPECT_NEAR(tall->duration_s, c->duration_s * std::sqrt(2.2f / 1.8f), 1e-4f);
+  EXPECT_FALSE(procedural::make_get_up_clip(GetParam(), options_for(9.0f)).has_value());
+}
+
+INSTANTIATE_TEST_SUITE_P(Procedural, GetUpTest, ::testing::Values(procedural::GetUpFrom::kFront, procedural::GetUpFrom::kBack),
+                         [](const auto& info) { return info.param == procedural::GetUpFrom::kFront ? "Front" : "Back"; });
 
 }  // namespace
 }  // namespace anima

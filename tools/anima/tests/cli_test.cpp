@@ -212,17 +212,22 @@ TEST(Cli, DemoNeedsNoAssetsAndWritesItsContactSheet) {
 
 TEST(Cli, DemoRagdollFallsOntoTheStepsComesToRestAndGetsUp) {
   const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ragdoll_" + std::to_string(::getpid()));
-  const ToolRun r = run_anima("demo ragdoll --seconds 6 --size 320x180 --no-video --json --out " + quote(tmp.string()));
+  const ToolRun r = run_anima("demo ragdoll --seconds 8 --size 320x180 --no-video --json --out " + quote(tmp.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_EQ(j["frames"].get<int>(), 180);
+  EXPECT_EQ(j["frames"].get<int>(), 240);
   // The switch keeps the walk's pose (measured 0), bodies stay out of the ground and the steps
-  // within 2 cm (measured 9 mm), the ragdoll comes to rest before it gets up (at 4.5 s).
+  // within 2 cm (measured 9 mm), the ragdoll comes to rest before it gets up (at 4.8 s).
   EXPECT_LT(j["switch_jump_m"].get<double>(), 1e-3);
   EXPECT_LT(j["deepest_m"].get<double>(), 0.02);
   EXPECT_GT(j["rest_time_s"].get<double>(), 1.5);
   EXPECT_LT(j["rest_time_s"].get<double>(), 4.5);
   EXPECT_TRUE(j["facing"] == "up" || j["facing"] == "down") << j.dump();
+  // The get-up clip is the one for how it lies, and its first frame lies the same way: the chest's
+  // front on the same side as the ragdoll's (measured 82 degrees: it lies on its side against the
+  // steps; the other clip's would be 98).
+  EXPECT_EQ(j["get_up_clip"], j["facing"] == "up" ? "get_up_back" : "get_up_front") << j.dump();
+  EXPECT_LT(j["get_up_front_mismatch_deg"].get<double>(), 90.0) << j.dump();
   // It ends standing: the hips at their rest height (0.955 m for the 1.8 m character) above the
   // ground it got up on.
   EXPECT_NEAR(j["final_hips_height_m"].get<double>(), 0.955, 0.01);

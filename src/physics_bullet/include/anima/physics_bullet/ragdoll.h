@@ -54,8 +54,9 @@ class Ragdoll {
   // Ragdoll -> animation: whether the chest's front (the rig's forward at rest) points up or
   // down now, and the root transform that places a get-up pose where the ragdoll lies: its
   // pelvis over the ragdoll's pelvis, its root at `ground_height`, its forward turned toward
-  // where the ragdoll's head lies (characters get up facing that way). Blend from write_pose's
-  // result into that pose (with the mixer) over the get-up's first frames.
+  // where the ragdoll's head lies when face down, toward its feet when face up (the way
+  // characters rise from each; procedural::make_get_up_clip's clips are laid out so). Blend
+  // from write_pose's result into the get-up clip placed there over its first frames.
   Facing facing() const;
   mat4 get_up_root(float ground_height = 0.0f) const;
 

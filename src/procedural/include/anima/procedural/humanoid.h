@@ -49,6 +49,18 @@ struct LocomotionCycle {
 // so the stance foot stays put in world space (given the root motion).
 Result<LocomotionCycle> make_locomotion_cycle(Gait gait, const HumanoidOptions& options = {});
 
+// Getting up off the ground, for ragdoll recovery: a clip from lying flat (its first frame) to
+// the rest pose standing (its last frame, the root moved a little along z: where the feet ended
+// up). From the front: lying face down with the head toward +z; pushes up onto all fours,
+// brings the feet under and stands, 2.9 s. From the back: lying face up with the head toward -z;
+// sits up with the knees drawn in, rocks forward into a squat and stands facing +z (the way the
+// feet lay), 2.5 s. Times scale with sqrt(height / 1.8), lengths with height. So the ragdoll's
+// get-up root (physics_bullet's Ragdoll::get_up_root) turns +z toward the head for a face-down
+// ragdoll and toward the feet for a face-up one. Clips "get_up_front" / "get_up_back"; keys
+// every 1/30 s, linear; translation tracks on root and hips only.
+enum class GetUpFrom { kFront, kBack };
+Result<Clip> make_get_up_clip(GetUpFrom from, const HumanoidOptions& options = {});
+
 // Skeleton + one closed skinned body mesh (4 influences per vertex, normals, four submeshes:
 // skin, shirt, trousers, shoes with one material each) + clips "walk" and "run" (in that order).
 Result<Asset> make_humanoid(const HumanoidOptions& options = {});

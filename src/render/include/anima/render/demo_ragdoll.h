@@ -1,8 +1,10 @@
 #pragma once
 // The ragdoll demo (`anima demo ragdoll`): the procedural character walks toward a flight of
 // steps, is hit from behind, falls onto the steps as a ragdoll (Bullet, bodies fitted to its
-// skin), lies still, and gets up: its pose blends from the ragdoll's into a standing pose placed
-// where it lies (face-up or face-down decided from the chest), on the step it landed on.
+// skin), lies still, and gets up: its pose blends from the ragdoll's into a get-up clip (from the
+// front or the back, decided from the chest; the asset's "get_up_front" / "get_up_back" clips
+// when it has them, else procedural::make_get_up_clip's) placed where it lies, on the step it
+// landed on.
 // Writes DIR/demo_ragdoll.mp4 and DIR/demo_ragdoll.png (a contact sheet) and reports what it
 // measured.
 
@@ -18,7 +20,7 @@ struct RagdollDemoSettings {
   std::filesystem::path out_dir = "out";
   int width = 960;
   int height = 540;
-  float seconds = 7.0f;  // at least 4.5 (walk 1.5 s, fall and lie 2 s, get up 1 s)
+  float seconds = 8.0f;  // at least 6.7 (walk 1.5 s, fall and lie 2 s, get up 2.9 s, stand 0.3 s)
   int fps = 30;
   int sheet_frames = 12;
   bool video = true;
@@ -33,6 +35,8 @@ struct RagdollDemoStats {
   float worst_limit_deg = 0.0f;      // farthest any joint went past its limits
   float rest_time_s = -1.0f;         // when the ragdoll came to rest (kinetic energy < 0.05 J), -1 never
   std::string facing;                // "up" or "down" when it got up
+  std::string get_up_clip;           // the clip it got up with
+  float get_up_front_mismatch_deg = 0.0f;  // the chest's front: between the ragdoll and the clip's first frame
   float get_up_ground_m = 0.0f;      // the height it got up on (0: the ground, > 0: a step)
   float final_hips_height_m = 0.0f;  // above that ground at the end (standing: the rest hips height)
 };
