@@ -10,7 +10,8 @@ PACKAGES=(
   build-essential cmake pkg-config ninja-build ccache git
   libassimp-dev zlib1g-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
   libepoxy-dev libegl-dev libgles-dev libgl1-mesa-dri libegl-mesa0 libglfw3-dev libimgui-dev
-  libbullet-dev libsndfile1-dev libtbb-dev libmeshoptimizer-dev libcli11-dev librecast-dev
+  libbullet-dev libsndfile1-dev libsamplerate0-dev libtbb-dev libmeshoptimizer-dev libcli11-dev librecast-dev
+  libpocketsphinx-dev pocketsphinx-en-us espeak-ng libespeak-ng-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   ffmpeg xvfb xauth
 )
