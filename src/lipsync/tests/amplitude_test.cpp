@@ -1,0 +1,82 @@
+// The model-free fallback on espeak-ng speech with known timing: speech and pauses found where
+// they are, in quiet and with background noise; shapes held long enough to read.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "anima/lipsync/amplitude.h"
+#include "anima/lipsync/espeak.h"
+#include "anima/lipsync/score.h"
+
+namespace {
+
+using namespace anima;
+using namespace anima::lipsync;
+
+// Half a second of silence (or noise) before and after the sentence.
+Spoken padded(Spoken s, double noise_dbfs, unsigned seed) {
+  const std::size_t pad = std::size_t(s.audio.sample_rate / 2);
+  s.audio.samples.insert(s.audio.samples.begin(), pad, 0.0f);
+  s.audio.samples.insert(s.audio.samples.end(), pad, 0.0f);
+  for (TimedPhone& p : s.phones) {
+    p.start_s += 0.5;
+    p.end_s += 0.5;
+  }
+  if (noise_dbfs > -200.0) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> n(0.0f, float(std::pow(10.0, noise_dbfs / 20.0)));
+    for (float& v : s.audio.samples) v += n(rng);
+  }
+  return s;
+}
+
+TEST(Amplitude, FindsSpeechAndPausesInQuietAndNoise) {
+  const char* sentences[] = {"Bob ate my apple pie.", "Well, I think so. But not today.", "Measure twice, cut once, and never look back."};
+  for (const char* voice : {"en-us", "en"})
+    for (const double noise : {-300.0, -50.0})
+      for (const char* text : sentences) {
+        auto spoken = speak(text, {voice});
+        ASSERT_TRUE(spoken.has_value());
+        const Spoken s = padded(*spoken, noise, 3);
+        const std::vector<char> voice_frames = detect_voice(s.audio);
+        int agree = 0;
+        for (std::size_t i = 0; i < voice_frames.size(); ++i) {
+          const double t = (double(i) + 0.5) * 0.01;
+          bool truth = false;
+          for (const TimedPhone& p : s.phones) truth |= p.phone != Phone::kSilence && t >= p.start_s && t < p.end_s;
+          agree += bool(voice_frames[i]) == truth;
+        }
+        const double share = double(agree) / double(voice_frames.size());
+        EXPECT_GT(share, 0.9) << voice << " noise " << noise << ": " << text;
+
+        const MouthTrack track = amplitude_track(s.audio);
+        ASSERT_TRUE(track.validate().has_value());
+        EXPECT_NEAR(track.duration_s, s.audio.duration_s(), 1e-9);
+        EXPECT_EQ(track.at(0.25), MouthShape::kX) << text;
+        EXPECT_EQ(track.at(s.audio.duration_s() - 0.2), MouthShape::kX) << text;
+        for (std::size_t i = 1; i + 1 < track.cues.size(); ++i) EXPECT_GE(track.cues[i].end_s - track.cues[i].start_s, 0.06 - 1e-9);
+        // The vowels open the mouth: the middle 80% of every vowel is not X.
+        int in_vowels = 0, open = 0;
+        for (const TimedPhone& p : s.phones)
+          if (is_vowel(p.phone)) {
+            const double margin = 0.1 * (p.end_s - p.start_s);
+            for (double t = p.start_s + margin; t < p.end_s - margin; t += 0.01, ++in_vowels) open += track.at(t) != MouthShape::kX;
+          }
+        EXPECT_GT(double(open) / in_vowels, 0.95) << text;
+      }
+}
+
+TEST(Amplitude, SilenceAndEmptyAudioRest) {
+  Audio silent;
+  silent.sample_rate = 16000;
+  silent.samples.assign(16000, 0.0f);
+  const MouthTrack t = amplitude_track(silent);
+  ASSERT_EQ(t.cues.size(), 1u);
+  EXPECT_EQ(t.cues[0].shape, MouthShape::kX);
+  Audio empty;
+  empty.sample_rate = 16000;
+  EXPECT_TRUE(amplitude_track(empty).cues.empty());
+}
+
+}  // namespace
