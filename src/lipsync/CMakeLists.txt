@@ -14,3 +14,13 @@ anima_add_test(lipsync_test SOURCES tests/audio_test.cpp tests/mouth_test.cpp te
 find_library(ESPEAK_NG_LIBRARY espeak-ng REQUIRED)
 anima_add_module(lipsync_espeak SOURCES espeak/espeak.cpp PUBLIC_DEPS anima::lipsync PRIVATE_DEPS ${ESPEAK_NG_LIBRARY})
 anima_add_test(lipsync_espeak_test SOURCES tests/espeak_test.cpp tests/amplitude_test.cpp DEPS anima::lipsync_espeak)
+
+# Recognition and alignment on pocketsphinx. Its pkg-config file names /usr/include/sphinxbase,
+# which Debian does not ship: the include dirs are found by hand.
+find_path(POCKETSPHINX_INCLUDE_DIR pocketsphinx.h PATH_SUFFIXES pocketsphinx REQUIRED)
+find_path(SPHINXBASE_INCLUDE_DIR sphinxbase/fsg_model.h PATHS /usr/include/x86_64-linux-gnu REQUIRED)
+find_library(POCKETSPHINX_LIBRARY pocketsphinx REQUIRED)
+find_library(SPHINXBASE_LIBRARY sphinxbase REQUIRED)
+anima_add_module(lipsync_sphinx SOURCES sphinx/recognizer.cpp PUBLIC_DEPS anima::lipsync PRIVATE_DEPS anima::lipsync_espeak ${POCKETSPHINX_LIBRARY} ${SPHINXBASE_LIBRARY})
+target_include_directories(anima_lipsync_sphinx SYSTEM PRIVATE ${POCKETSPHINX_INCLUDE_DIR} ${SPHINXBASE_INCLUDE_DIR} ${SPHINXBASE_INCLUDE_DIR}/sphinxbase)
+anima_add_test(lipsync_sphinx_test SOURCES tests/recognizer_test.cpp DEPS anima::lipsync_sphinx anima::lipsync_espeak)

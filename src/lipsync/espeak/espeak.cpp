@@ -58,14 +58,48 @@ std::vector<Phone> phones_of_espeak(const std::string& name) {
   return {P::kSilence};
 }
 
+namespace {
+// Under g_espeak.
+Status start_espeak() {
+  if (g_ready) return ok();
+  g_rate = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr, espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
+  if (g_rate <= 0) return make_error("espeak-ng could not start (is espeak-ng-data installed?)");
+  espeak_SetSynthCallback(on_synth);
+  g_ready = true;
+  return ok();
+}
+}  // namespace
+
+std::vector<Phone> pronounce(const std::string& text, const std::string& voice) {
+  std::lock_guard lock(g_espeak);
+  if (!start_espeak() || espeak_SetVoiceByName(voice.c_str()) != EE_OK) return {};
+  std::vector<Phone> out;
+  const void* at = text.c_str();
+  // One clause per call; names separated by '|' (stress marks ' and , come inside them).
+  while (at) {
+    const char* ph = espeak_TextToPhonemes(&at, espeakCHARS_UTF8, int('|') << 8);
+    if (!ph) break;
+    std::string name;
+    auto flush = [&] {
+      std::string clean;
+      for (char c : name)
+        if (c != '\'' && c != ',' && c != ' ') clean += c;
+      for (Phone p : phones_of_espeak(clean))
+        if (p != Phone::kSilence) out.push_back(p);
+      name.clear();
+    };
+    for (const char* c = ph; *c; ++c) {
+      if (*c == '|' || *c == ' ') flush();
+      else name += *c;
+    }
+    flush();
+  }
+  return out;
+}
+
 Result<Spoken> speak(const std::string& text, const SpeakOptions& options) {
   std::lock_guard lock(g_espeak);
-  if (!g_ready) {
-    g_rate = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr, espeakINITIALIZE_PHONEME_EVENTS | espeakINITIALIZE_DONT_EXIT);
-    if (g_rate <= 0) return make_error("espeak-ng could not start (is espeak-ng-data installed?)");
-    espeak_SetSynthCallback(on_synth);
-    g_ready = true;
-  }
+  ANIMA_CHECK(start_espeak());
   if (espeak_SetVoiceByName(options.voice.c_str()) != EE_OK) {
     // Not a voice file name ("en-gb" is the file "gmw/en"): the voice whose languages list it.
     const std::size_t plus = options.voice.find('+');

@@ -33,6 +33,18 @@ TEST(Espeak, SpeaksTheSentencesPhonesWithEveryNameMapped) {
   EXPECT_FALSE(speak("hello", {"no-such-voice"}).has_value());
 }
 
+TEST(Espeak, LetterToSound) {
+  auto str = [](const std::vector<Phone>& ps) {
+    std::string s;
+    for (Phone p : ps) s += std::string(phone_name(p)) + " ";
+    return s;
+  };
+  EXPECT_EQ(str(pronounce("hello")), "HH AH L OW ");
+  EXPECT_EQ(str(pronounce("blorptastic")).substr(0, 9), "B L AO R ");  // a made-up word still gets rules
+  EXPECT_EQ(str(pronounce("bob ate")), "B AA B EY T ");
+  EXPECT_TRUE(pronounce("").empty());
+}
+
 TEST(Espeak, EveryPhonemeOfSeveralVoicesIsKnown) {
   const char* text =
       "The quick brown fox jumps over the lazy dog. She sells sea shells by the shore. Would you like some hot tea or coffee? "

@@ -29,6 +29,10 @@ struct SpeakOptions {
 // voice or when espeak-ng's data is missing.
 Result<Spoken> speak(const std::string& text, const SpeakOptions& options = {});
 
+// Letter-to-sound: the phones espeak-ng would say for a word or phrase (en-us rules and
+// dictionary), for words a pronouncing dictionary lacks. Empty when it says nothing.
+std::vector<Phone> pronounce(const std::string& text, const std::string& voice = "en-us");
+
 // ARPAbet phones for one espeak-ng English phoneme name ("aI" -> AY, "e@" -> EH R, "_" -> silence);
 // empty for names that are only markers. Unknown names map to silence (and are listed by speak's
 // caller through espeak_phonemes).

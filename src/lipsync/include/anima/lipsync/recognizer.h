@@ -1,0 +1,58 @@
+#pragma once
+// Speech recognition for lip-sync on pocketsphinx (Debian's en-us model): the phones heard in
+// speech (phone recognition, no transcript), or a transcript's phones aligned to the audio
+// (forced alignment: the transcript's words from CMUdict, or espeak-ng's letter-to-sound for words
+// it lacks, as a chain of phones with optional pauses between words, decoded as a grammar).
+// A separate target (anima::lipsync_sphinx). One Recognizer per thread: pocketsphinx decoders
+// are not shared.
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "anima/lipsync/audio.h"
+#include "anima/lipsync/phones.h"
+
+namespace anima::lipsync {
+
+struct RecognizerOptions {
+  // en-us/ (the acoustic model), en-us-phone.lm.bin, cmudict-en-us.dict.
+  std::filesystem::path model_dir = "/usr/share/pocketsphinx/model/en-us";
+  // Search beams and language weight of the phone recognizer (pocketsphinx's -beam, -pbeam,
+  // -lw): narrower beams than pocketsphinx's defaults run about 30 times faster.
+  double beam = 1e-10, phone_beam = 1e-10, language_weight = 2.0;
+};
+
+// Called with the share of the audio done, 0..1.
+using Progress = std::function<void(double)>;
+
+class Recognizer {
+ public:
+  // Fails when the model files are missing (naming the path).
+  static Result<Recognizer> create(const RecognizerOptions& options = {});
+  Recognizer(Recognizer&&) noexcept;
+  Recognizer& operator=(Recognizer&&) noexcept;
+  ~Recognizer();
+
+  // The phones in the audio (any rate; resampled to 16 kHz), pauses as silence.
+  Result<std::vector<TimedPhone>> recognize(const Audio& audio, const Progress& progress = {});
+  // The transcript's phones where they are in the audio. Fails when no path through the
+  // transcript fits the audio (it says something else, or nothing). Words that the dictionary
+  // lacks are pronounced by letter-to-sound and listed in `guessed`.
+  Result<std::vector<TimedPhone>> align(const Audio& audio, std::string_view transcript, std::vector<std::string>* guessed = nullptr,
+                                        const Progress& progress = {});
+  // A word's pronunciations: CMUdict's (variants too), else letter-to-sound's.
+  std::vector<std::vector<Phone>> pronunciations(std::string_view word, bool* guessed = nullptr);
+
+ private:
+  struct Impl;
+  explicit Recognizer(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// Splits a transcript into words for alignment: letters, digits and apostrophes, lower case.
+std::vector<std::string> transcript_words(std::string_view text);
+
+}  // namespace anima::lipsync

@@ -1,0 +1,271 @@
+// pocketsphinx behind the Recognizer: an allphone decoder for phone recognition and a grammar
+// decoder for forced alignment, each made on first use (loading the acoustic model takes about
+// half a second).
+#include "anima/lipsync/recognizer.h"
+
+#include <pocketsphinx.h>
+#include <sphinxbase/fsg_model.h>
+#include <sphinxbase/logmath.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <unordered_map>
+
+#include "anima/lipsync/espeak.h"
+
+namespace anima::lipsync {
+
+namespace {
+
+// The word that stands for one phone in the alignment grammar ("ph_aa" is pronounced AA).
+std::string phone_word(Phone p) {
+  std::string w = "ph_";
+  for (char c : phone_name(p)) w += char(std::tolower(static_cast<unsigned char>(c)));
+  return w;
+}
+
+ps_decoder_t* make_decoder(std::vector<std::string> args) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  cmd_ln_t* config = cmd_ln_parse_r(nullptr, ps_args(), int32(argv.size()), argv.data(), TRUE);
+  if (!config) return nullptr;
+  ps_decoder_t* ps = ps_init(config);
+  cmd_ln_free_r(config);
+  return ps;
+}
+
+std::string number(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+std::vector<short> pcm16(const Audio& audio) {
+  std::vector<short> out(audio.samples.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = short(std::lround(std::clamp(audio.samples[i], -1.0f, 1.0f) * 32767.0f));
+  return out;
+}
+
+// Runs one utterance through a decoder in quarter-second blocks, reporting progress.
+Status decode(ps_decoder_t* ps, const std::vector<short>& pcm, const Progress& progress) {
+  if (ps_start_utt(ps) < 0) return make_error("pocketsphinx could not start decoding");
+  constexpr std::size_t kBlock = 4000;  // 0.25 s at 16 kHz
+  for (std::size_t at = 0; at < pcm.size(); at += kBlock) {
+    const std::size_t n = std::min(kBlock, pcm.size() - at);
+    if (ps_process_raw(ps, pcm.data() + at, n, FALSE, FALSE) < 0) return make_error("pocketsphinx failed while decoding");
+    if (progress) progress(double(at + n) / double(pcm.size()));
+  }
+  if (ps_end_utt(ps) < 0) return make_error("pocketsphinx failed at the end of the audio");
+  return ok();
+}
+
+// Segments as phones; frames are 10 ms. Fillers (+NSN+, <sil>) are silence. Debian's
+// pocketsphinx numbers the searches' frames on from earlier utterances (the second one
+// of 121 frames starts at 111, the third at 232): frames count from the first segment's, which
+// covers the utterance's first frame.
+std::vector<TimedPhone> segments(ps_decoder_t* ps, double duration, const std::unordered_map<std::string, Phone>* words) {
+  std::vector<TimedPhone> out;
+  int offset = -1;
+  for (ps_seg_t* it = ps_seg_iter(ps); it; it = ps_seg_next(it)) {
+    int sf = 0, ef = 0;
+    ps_seg_frames(it, &sf, &ef);
+    if (offset < 0) offset = sf;
+    sf -= offset;
+    ef -= offset;
+    const std::string w = ps_seg_word(it);
+    Phone p = Phone::kSilence;
+    if (words) {
+      if (const auto f = words->find(w); f != words->end()) p = f->second;
+    } else if (const auto f = phone_from_name(w)) {
+      p = *f;
+    }
+    const double a = std::min(duration, sf * 0.01), b = std::min(duration, (ef + 1) * 0.01);
+    if (b <= a) continue;
+    if (!out.empty() && out.back().phone == Phone::kSilence && p == Phone::kSilence) out.back().end_s = b;
+    else out.push_back({p, a, b});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> transcript_words(std::string_view text) {
+  std::vector<std::string> words;
+  std::string w;
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (std::isalnum(u) || c == '\'' || u >= 0x80) w += char(std::tolower(u));
+    else if (!w.empty()) words.push_back(std::move(w)), w.clear();
+  }
+  if (!w.empty()) words.push_back(w);
+  // Apostrophes at the ends are quotes, not letters.
+  for (std::string& x : words) {
+    while (!x.empty() && x.front() == '\'') x.erase(x.begin());
+    while (!x.empty() && x.back() == '\'') x.pop_back();
+  }
+  std::erase_if(words, [](const std::string& x) { return x.empty(); });
+  return words;
+}
+
+struct Recognizer::Impl {
+  RecognizerOptions options;
+  ps_decoder_t* phones = nullptr;
+  ps_decoder_t* aligner = nullptr;
+  std::unordered_map<std::string, std::vector<std::vector<Phone>>> dictionary;
+  std::unordered_map<std::string, Phone> phone_words;
+
+  ~Impl() {
+    if (phones) ps_free(phones);
+    if (aligner) ps_free(aligner);
+  }
+
+  std::string hmm() const { return (options.model_dir / "en-us").string(); }
+
+  Status load_dictionary() {
+    if (!dictionary.empty()) return ok();
+    const auto path = options.model_dir / "cmudict-en-us.dict";
+    std::ifstream in(path);
+    if (!in) return make_error("cannot read the pronouncing dictionary", {}, path.string());
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string word, ph;
+      if (!(ls >> word)) continue;
+      if (const auto paren = word.find('('); paren != std::string::npos) word.resize(paren);  // "the(2)": a variant
+      std::vector<Phone> pron;
+      bool good = true;
+      while (ls >> ph) {
+        if (ph == "#") break;  // a comment follows
+        const auto p = phone_from_name(ph);
+        if (!p || *p == Phone::kSilence) good = false;
+        else pron.push_back(*p);
+      }
+      if (good && !pron.empty()) dictionary[word].push_back(std::move(pron));
+    }
+    if (dictionary.empty()) return make_error("the pronouncing dictionary is empty", {}, path.string());
+    return ok();
+  }
+
+  Status start_phones() {
+    if (phones) return ok();
+    const auto lm = options.model_dir / "en-us-phone.lm.bin";
+    if (!std::filesystem::exists(lm)) return make_error("the phone language model is missing (apt install pocketsphinx-en-us)", {}, lm.string());
+    phones = make_decoder({"-hmm", hmm(), "-allphone", lm.string(), "-backtrace", "yes", "-beam", number(options.beam), "-pbeam",
+                           number(options.phone_beam), "-lw", number(options.language_weight), "-logfn", "/dev/null"});
+    if (!phones) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
+    return ok();
+  }
+
+  Status start_aligner() {
+    if (aligner) return ok();
+    // A dictionary of one word per phone, written for pocketsphinx to read.
+    char tmp[] = "/tmp/anima_phones_XXXXXX";
+    const int fd = mkstemp(tmp);
+    if (fd < 0) return make_error("cannot write a temporary dictionary");
+    std::string dict;
+    for (int i = 0; i < int(Phone::kSilence); ++i) {
+      const Phone p = Phone(i);
+      dict += phone_word(p) + " " + std::string(phone_name(p)) + "\n";
+      phone_words[phone_word(p)] = p;
+    }
+    const bool wrote = ::write(fd, dict.data(), dict.size()) == ssize_t(dict.size());
+    ::close(fd);
+    // Wide beams: the grammar is small, and with narrow ones the search can lose every path to the
+    // final state ("Final result does not match the grammar"); no word insertion penalty, each
+    // phone being a word here.
+    if (wrote)
+      aligner = make_decoder({"-hmm", hmm(), "-dict", tmp, "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-100", "-pbeam", "1e-100", "-wbeam", "1e-80", "-wip", "1.0", "-logfn", "/dev/null"});
+    std::remove(tmp);
+    if (!aligner) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
+    return ok();
+  }
+};
+
+Recognizer::Recognizer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Recognizer::Recognizer(Recognizer&&) noexcept = default;
+Recognizer& Recognizer::operator=(Recognizer&&) noexcept = default;
+Recognizer::~Recognizer() = default;
+
+Result<Recognizer> Recognizer::create(const RecognizerOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(options.model_dir / "en-us", ec))
+    return make_error("no pocketsphinx acoustic model here (apt install pocketsphinx-en-us)", {}, (options.model_dir / "en-us").string());
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  return Recognizer(std::move(impl));
+}
+
+Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const Progress& progress) {
+  ANIMA_CHECK(impl_->start_phones());
+  ANIMA_TRY(const Audio a16, resample(audio, 16000));
+  ANIMA_CHECK(decode(impl_->phones, pcm16(a16), progress));
+  return segments(impl_->phones, a16.duration_s(), nullptr);
+}
+
+std::vector<std::vector<Phone>> Recognizer::pronunciations(std::string_view word, bool* guessed) {
+  if (guessed) *guessed = false;
+  if (impl_->load_dictionary()) {
+    std::string w(word);
+    for (char& c : w) c = char(std::tolower(static_cast<unsigned char>(c)));
+    if (const auto it = impl_->dictionary.find(w); it != impl_->dictionary.end()) return it->second;
+  }
+  std::vector<Phone> p = pronounce(std::string(word));
+  if (p.empty()) return {};
+  if (guessed) *guessed = true;
+  return {std::move(p)};
+}
+
+Result<std::vector<TimedPhone>> Recognizer::align(const Audio& audio, std::string_view transcript, std::vector<std::string>* guessed,
+                                                  const Progress& progress) {
+  ANIMA_CHECK(impl_->load_dictionary());
+  ANIMA_CHECK(impl_->start_aligner());
+  const std::vector<std::string> words = transcript_words(transcript);
+  if (words.empty()) return make_error("the transcript has no words");
+  // The grammar: word boundary states b0..bn with an optional pause loop on each; between
+  // boundaries one chain of phone words per pronunciation.
+  std::vector<std::vector<std::vector<Phone>>> prons;
+  int states = int(words.size()) + 1;
+  for (const std::string& w : words) {
+    bool g = false;
+    auto p = pronunciations(w, &g);
+    if (p.empty()) return make_error("cannot pronounce the word '" + w + "'");
+    if (g && guessed) guessed->push_back(w);
+    for (const auto& chain : p) states += int(chain.size()) - 1;
+    prons.push_back(std::move(p));
+  }
+  logmath_t* lmath = ps_get_logmath(impl_->aligner);
+  fsg_model_t* fsg = fsg_model_init("transcript", lmath, 1.0f, states);
+  fsg->start_state = 0;
+  fsg->final_state = int(words.size());
+  int next_state = int(words.size()) + 1;
+  for (std::size_t i = 0; i < prons.size(); ++i) {
+    const float share = 1.0f / float(prons[i].size());
+    for (const auto& chain : prons[i]) {
+      int from = int(i);
+      for (std::size_t k = 0; k < chain.size(); ++k) {
+        const int to = k + 1 == chain.size() ? int(i + 1) : next_state++;
+        const int wid = fsg_model_word_add(fsg, phone_word(chain[k]).c_str());
+        fsg_model_trans_add(fsg, from, to, logmath_log(lmath, k == 0 ? share : 1.0), wid);
+        from = to;
+      }
+    }
+  }
+  fsg_model_add_silence(fsg, "<sil>", -1, 0.1f);  // optional pauses anywhere
+  const bool set = ps_set_fsg(impl_->aligner, "transcript", fsg) == 0 && ps_set_search(impl_->aligner, "transcript") == 0;
+  fsg_model_free(fsg);  // the decoder keeps its own reference
+  if (!set) return make_error("pocketsphinx rejected the transcript's grammar");
+  ANIMA_TRY(const Audio a16, resample(audio, 16000));
+  ANIMA_CHECK(decode(impl_->aligner, pcm16(a16), progress));
+  std::vector<TimedPhone> out = segments(impl_->aligner, a16.duration_s(), &impl_->phone_words);
+  bool any = false;
+  for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
+  if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
+  return out;
+}
+
+}  // namespace anima::lipsync

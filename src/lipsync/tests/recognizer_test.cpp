@@ -1,0 +1,104 @@
+// pocketsphinx on espeak-ng speech whose phone timings are known: forced alignment with the
+// transcript lands the mouth shapes where they are, recognition without one does better than a
+// constant shape; errors are clear.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "anima/lipsync/espeak.h"
+#include "anima/lipsync/recognizer.h"
+#include "anima/lipsync/score.h"
+
+namespace {
+
+using namespace anima;
+using namespace anima::lipsync;
+
+const char* kSentences[] = {
+    "Bob ate my apple pie, and then he went home to sleep.",
+    "Maybe the weather will be better by the middle of the week.",
+    "Please put the blue box back on the top shelf.",
+    "We should visit my family in the summer.",
+};
+
+Recognizer& recognizer() {
+  static Recognizer r = [] {
+    auto made = Recognizer::create();
+    if (!made) throw std::runtime_error(made.error().message());
+    return std::move(*made);
+  }();
+  return r;
+}
+
+TEST(Recognizer, TranscriptWords) {
+  EXPECT_EQ(transcript_words("Don't stop -- it's 'Bob's' 42!"), (std::vector<std::string>{"don't", "stop", "it's", "bob's", "42"}));
+  EXPECT_TRUE(transcript_words(" ... ").empty());
+  bool guessed = true;
+  const auto the = recognizer().pronunciations("The", &guessed);
+  EXPECT_FALSE(guessed);
+  EXPECT_GE(the.size(), 2u);  // DH AH and DH IY
+  const auto made_up = recognizer().pronunciations("blorptastic", &guessed);
+  EXPECT_TRUE(guessed);
+  ASSERT_EQ(made_up.size(), 1u);
+  EXPECT_EQ(made_up[0].front(), Phone::kB);
+}
+
+TEST(Recognizer, AlignmentPutsTheShapesWhereTheyAre) {
+  for (const char* voice : {"en-us", "en"}) {
+    for (const char* text : kSentences) {
+      auto s = speak(text, {voice});
+      ASSERT_TRUE(s.has_value());
+      const MouthTrack truth = animate(s->phones, s->audio.duration_s());
+      auto aligned = recognizer().align(s->audio, text);
+      ASSERT_TRUE(aligned.has_value()) << aligned.error().message();
+      const MouthTrack out = animate(*aligned, s->audio.duration_s());
+      const Score sc = score(truth, out);
+      const Score floor = score(truth, constant_track(truth, MouthShape::kB));
+      std::printf("aligned %-6s accuracy %.2f kappa %.2f +-40ms %.2f closed %.2f (floor %.2f): %s\n", voice, sc.accuracy, sc.kappa,
+                  sc.tolerant_accuracy, sc.closed_lips_hit, floor.accuracy, text);
+      // Below what was measured (0.68-0.87, 0.85-0.97, 0.67-1.0), so that a broken aligner fails.
+      EXPECT_GT(sc.accuracy, 0.6) << voice << ": " << text;
+      EXPECT_GT(sc.tolerant_accuracy, 0.8) << voice << ": " << text;
+      EXPECT_GE(sc.closed_lips_hit, 0.6) << voice << ": " << text;
+    }
+  }
+}
+
+TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
+  double sum = 0.0, floor_sum = 0.0;
+  int n = 0;
+  for (const char* text : kSentences) {
+    auto s = speak(text);
+    ASSERT_TRUE(s.has_value());
+    const MouthTrack truth = animate(s->phones, s->audio.duration_s());
+    double done = -1.0;
+    auto heard = recognizer().recognize(s->audio, [&](double d) {
+      EXPECT_GE(d, done);  // progress only goes forward
+      done = d;
+    });
+    ASSERT_TRUE(heard.has_value()) << heard.error().message();
+    EXPECT_DOUBLE_EQ(done, 1.0);
+    const Score sc = score(truth, animate(*heard, s->audio.duration_s()));
+    const Score floor = score(truth, constant_track(truth, MouthShape::kB));
+    std::printf("recognized accuracy %.2f kappa %.2f +-40ms %.2f closed %.2f (floor %.2f): %s\n", sc.accuracy, sc.kappa, sc.tolerant_accuracy,
+                sc.closed_lips_hit, floor.accuracy, text);
+    sum += sc.accuracy;
+    floor_sum += floor.accuracy;
+    ++n;
+  }
+  EXPECT_GT(sum / n, floor_sum / n);
+}
+
+TEST(Recognizer, ClearErrors) {
+  RecognizerOptions o;
+  o.model_dir = "/nonexistent/model";
+  auto r = Recognizer::create(o);
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().message().find("/nonexistent/model/en-us"), std::string::npos) << r.error().message();
+  Audio a;
+  a.sample_rate = 16000;
+  a.samples.assign(16000, 0.0f);
+  EXPECT_FALSE(recognizer().align(a, "  ").has_value());
+}
+
+}  // namespace
