@@ -17,6 +17,7 @@
 
 #include "anima/core/file.h"
 #include "anima/core/test_support.h"
+#include "anima/lipsync/espeak.h"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STB_IMAGE_STATIC
@@ -72,7 +73,7 @@ void expect_clean_failure(const ToolRun& r, const std::string& file) {
 }
 
 TEST(Cli, EveryVerbHasHelp) {
-  for (const char* verb : {"info", "pose", "convert", "render", "demo", "compress", "ragdoll"}) {
+  for (const char* verb : {"info", "pose", "convert", "render", "demo", "compress", "ragdoll", "lipsync"}) {
     const ToolRun r = run_anima(std::string(verb) + " --help");
     EXPECT_EQ(r.exit_code, 0) << verb;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << verb;
@@ -490,6 +491,57 @@ TEST(Cli, CompressOutWritesAnAnimaFileThatSamplesLikeTheSource) {
   expect_clean_failure(run_anima("compress /nonexistent/y.gltf --out " + quote(never.string())), "y.gltf");
   EXPECT_FALSE(fs::exists(never));
   fs::remove_all(tmp);
+}
+
+TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
+  const fs::path dir = fs::temp_directory_path() / ("anima_cli_lipsync_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string text = "Bob ate my apple pie, and then he went home to sleep.";
+  auto spoken = anima::lipsync::speak(text);
+  ASSERT_TRUE(spoken.has_value()) << spoken.error().message();
+  const fs::path wav = dir / "line.wav";
+  ASSERT_TRUE(anima::lipsync::write_wav(wav, spoken->audio, anima::lipsync::SampleFormat::kPcm24, 2).has_value());
+  const fs::path out = dir / "line.json";
+  ToolRun r = run_anima("lipsync " + quote(wav.string()) + " --dialog " + quote(text) + " --format json --out " + quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("(aligned)"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("100%"), std::string::npos) << r.err;  // progress
+  std::ifstream in(out);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["metadata"]["soundFile"], "line.wav");
+  EXPECT_NEAR(j["metadata"]["duration"].get<double>(), spoken->audio.duration_s(), 0.01);
+  const auto& cues = j["mouthCues"];
+  ASSERT_GT(cues.size(), 10u);
+  EXPECT_DOUBLE_EQ(cues.front()["start"].get<double>(), 0.0);
+  EXPECT_NEAR(cues.back()["end"].get<double>(), spoken->audio.duration_s(), 0.01);
+  // "Bob", "my", "apple pie", "home": closed lips at least five times; the first within the
+  // first B's 60 ms of "Bob".
+  int closed = 0;
+  for (const auto& c : cues) closed += c["value"] == "A";
+  EXPECT_GE(closed, 5);
+  EXPECT_EQ(cues.front()["value"], "A");
+  // Without the dialog (recognized) and without a model (amplitude, said on stderr): TSV on stdout.
+  r = run_anima("lipsync " + quote(wav.string()) + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.substr(0, 5), "0.00\t");
+  r = run_anima("lipsync " + quote(wav.string()) + " --model /nonexistent --format xml");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("using the amplitude mode"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("<rhubarbResult>"), std::string::npos);
+  // Asked for explicitly, a missing model is an error; so is a file that is not audio, and an
+  // output folder that does not exist (nothing written).
+  r = run_anima("lipsync " + quote(wav.string()) + " --method recognized --model /nonexistent");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("/nonexistent/en-us"), std::string::npos) << r.err;
+  const fs::path bad = dir / "bad.wav";
+  std::ofstream(bad) << "RIFF but not really";
+  r = run_anima("lipsync " + quote(bad.string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("bad.wav: not audio"), std::string::npos) << r.err;
+  r = run_anima("lipsync " + quote(wav.string()) + " --out " + quote((dir / "missing" / "x.tsv").string()));
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_FALSE(fs::exists(dir / "missing"));
+  fs::remove_all(dir);
 }
 
 }  // namespace
