@@ -4,11 +4,11 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)
-anima_add_module(lipsync SOURCES audio.cpp mouth.cpp phones.cpp score.cpp amplitude.cpp
+anima_add_module(lipsync SOURCES audio.cpp mouth.cpp phones.cpp score.cpp amplitude.cpp visemes.cpp
   PUBLIC_DEPS anima::core
   PRIVATE_DEPS PkgConfig::SNDFILE PkgConfig::SAMPLERATE nlohmann_json::nlohmann_json)
-anima_add_test(lipsync_test SOURCES tests/audio_test.cpp tests/mouth_test.cpp tests/phones_test.cpp tests/score_test.cpp
-  DEPS anima::lipsync PkgConfig::SNDFILE)
+anima_add_test(lipsync_test SOURCES tests/audio_test.cpp tests/mouth_test.cpp tests/phones_test.cpp tests/score_test.cpp tests/visemes_test.cpp
+  DEPS anima::lipsync PkgConfig::SNDFILE nlohmann_json::nlohmann_json)
 
 # Synthetic speech with phone timings (espeak-ng), for the tests and the accuracy benchmark.
 find_library(ESPEAK_NG_LIBRARY espeak-ng REQUIRED)

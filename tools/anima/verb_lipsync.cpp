@@ -6,13 +6,14 @@
 
 #include "anima/core/file.h"
 #include "anima/lipsync/lipsync.h"
+#include "anima/lipsync/visemes.h"
 #include "verbs.h"
 
 namespace anima::tool {
 
 void add_lipsync_verb(CLI::App& app) {
   struct Options {
-    std::string input, dialog, format = "tsv", out, method = "auto", model;
+    std::string input, dialog, format = "tsv", out, method = "auto", model, visemes;
     bool quiet = false;
   };
   auto opt = std::make_shared<Options>();
@@ -25,7 +26,8 @@ void add_lipsync_verb(CLI::App& app) {
       "recognized (pocketsphinx, en-us); 'amplitude' needs no model (mouth opening from loudness only).\n"
       "auto picks aligned or recognized, and amplitude when the pocketsphinx model is not installed.\n"
       "--dialog takes the text itself or a file holding it. Progress goes to stderr; the track to --out\n"
-      "(written whole or not at all) or stdout.\n"
+      "(written whole or not at all) or stdout. --visemes also writes weights for Oculus's 15 visemes (sil PP FF TH DD\n"
+      "kk CH SS nn RR aa E ih oh ou) every 10 ms, cross-faded between phones, for rigs built on them.\n"
       "Examples:\n"
       "  anima lipsync hello.wav\n"
       "  anima lipsync line.wav --dialog \"Bob ate my apple pie.\" --format json --out line.json");
@@ -36,6 +38,7 @@ void add_lipsync_verb(CLI::App& app) {
   verb->add_option("--method", opt->method, "auto (default), aligned, recognized or amplitude")
       ->check(CLI::IsMember({"auto", "aligned", "recognized", "amplitude"}));
   verb->add_option("--model", opt->model, "pocketsphinx model folder (default /usr/share/pocketsphinx/model/en-us)");
+  verb->add_option("--visemes", opt->visemes, "Also write Oculus's 15 visemes, weighted per 10 ms, as JSON here");
   verb->add_flag("--quiet", opt->quiet, "No progress on stderr");
 
   add_verb(app, verb, [opt]() -> int {
@@ -74,6 +77,11 @@ void add_lipsync_verb(CLI::App& app) {
     lipsync::MouthTrack& track = result->track;
     track.sound_file = std::filesystem::path(opt->input).filename().string();
     const std::string text = opt->format == "json" ? lipsync::to_json(track) : opt->format == "xml" ? lipsync::to_xml(track) : lipsync::to_tsv(track);
+    if (!opt->visemes.empty()) {
+      const lipsync::VisemeTrack v = result->phones.empty() ? lipsync::visemes(track) : lipsync::visemes(result->phones, track.duration_s);
+      const std::string vj = lipsync::to_json(v);
+      if (auto w = write_file_atomic(opt->visemes, std::span(reinterpret_cast<const std::uint8_t*>(vj.data()), vj.size())); !w) return report_error(w.error());
+    }
     if (!opt->out.empty()) {
       if (auto w = write_file_atomic(opt->out, std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size())); !w) return report_error(w.error());
     } else {

@@ -502,7 +502,8 @@ TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
   const fs::path wav = dir / "line.wav";
   ASSERT_TRUE(anima::lipsync::write_wav(wav, spoken->audio, anima::lipsync::SampleFormat::kPcm24, 2).has_value());
   const fs::path out = dir / "line.json";
-  ToolRun r = run_anima("lipsync " + quote(wav.string()) + " --dialog " + quote(text) + " --format json --out " + quote(out.string()));
+  ToolRun r = run_anima("lipsync " + quote(wav.string()) + " --dialog " + quote(text) + " --format json --out " + quote(out.string()) +
+                        " --visemes " + quote((dir / "visemes.json").string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("(aligned)"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("100%"), std::string::npos) << r.err;  // progress
@@ -520,6 +521,10 @@ TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
   for (const auto& c : cues) closed += c["value"] == "A";
   EXPECT_GE(closed, 5);
   EXPECT_EQ(cues.front()["value"], "A");
+  std::ifstream vin(dir / "visemes.json");
+  const auto v = nlohmann::json::parse(vin);
+  EXPECT_EQ(v["visemes"][1], "PP");
+  EXPECT_NEAR(double(v["frames"].size()), spoken->audio.duration_s() * 100.0, 2.0);
   // Without the dialog (recognized) and without a model (amplitude, said on stderr): TSV on stdout.
   r = run_anima("lipsync " + quote(wav.string()) + " --quiet");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -1,0 +1,147 @@
+// The lip-sync accuracy benchmark: the 50-sentence corpus (lipsync_corpus.h) spoken by several
+// espeak-ng voices, with ground truth from espeak's phoneme events (stop closures aligned to the
+// audio), scored per 10 ms speech frame against the same animation rules applied to the true
+// phones: accuracy, Cohen's kappa, +-40 ms accuracy, closed-lips hits on P/B/M, alignment
+// failures, and CPU seconds per second of audio (model loading counted apart). The constant-B
+// floor is printed beside every score.
+//   build/bench/lipsync_accuracy [--sentences 50] [--voices en-us,en,...] [--json]
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <ctime>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "anima/lipsync/amplitude.h"
+#include "anima/lipsync/espeak.h"
+#include "anima/lipsync/recognizer.h"
+#include "anima/lipsync/score.h"
+#include "lipsync_corpus.h"
+
+using namespace anima;
+using namespace anima::lipsync;
+
+namespace {
+
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// All sentences one after another, as one long track.
+struct Pooled {
+  MouthTrack truth, output;
+  double audio_s = 0.0, cpu_s = 0.0;
+  int failures = 0, sentences = 0;
+  void add(const MouthTrack& t, const MouthTrack& o) {
+    const double at = truth.duration_s;
+    for (MouthCue c : t.cues) truth.cues.push_back({c.start_s + at, c.end_s + at, c.shape});
+    for (MouthCue c : o.cues) output.cues.push_back({c.start_s + at, c.end_s + at, c.shape});
+    truth.duration_s = output.duration_s = at + t.duration_s;
+  }
+};
+
+nlohmann::json report(const char* name, Pooled& p) {
+  p.truth = normalized(p.truth);
+  p.output = normalized(p.output);
+  const Score s = score(p.truth, p.output);
+  const Score floor = score(p.truth, constant_track(p.truth, MouthShape::kB));
+  std::printf("%-10s accuracy %.3f  kappa %.3f  +-40ms %.3f  closed lips %.3f (%d)  failures %d/%d  CPU %.3f s per audio s   "
+              "| floor (constant B): accuracy %.3f kappa %.3f +-40ms %.3f\n",
+              name, s.accuracy, s.kappa, s.tolerant_accuracy, s.closed_lips_hit, s.closed_lips, p.failures, p.sentences, p.cpu_s / p.audio_s,
+              floor.accuracy, floor.kappa, floor.tolerant_accuracy);
+  return {{"accuracy", s.accuracy},      {"kappa", s.kappa},         {"tolerant_accuracy", s.tolerant_accuracy},
+          {"closed_lips_hit", s.closed_lips_hit}, {"closed_lips", s.closed_lips}, {"frames", s.frames},
+          {"alignment_failures", p.failures}, {"sentences", p.sentences}, {"cpu_per_audio_s", p.cpu_s / p.audio_s},
+          {"floor_accuracy", floor.accuracy}, {"floor_kappa", floor.kappa}, {"floor_tolerant_accuracy", floor.tolerant_accuracy}};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Lip-sync accuracy on espeak-ng speech with known phone timings"};
+  int sentences = int(bench::kLipsyncSentences.size());
+  std::string voices = "en-us,en,en-us+f3,en-gb-scotland,en-029";
+  bool json = false;
+  app.add_option("--sentences", sentences, "How many of the 50 sentences")->check(CLI::Range(1, 50));
+  app.add_option("--voices", voices, "espeak-ng voices, comma-separated");
+  app.add_flag("--json", json, "Print the scores as JSON too");
+  CLI11_PARSE(app, argc, argv);
+
+  const double load_start = cpu_seconds();
+  auto recognizer = Recognizer::create();
+  if (!recognizer) {
+    std::fprintf(stderr, "lipsync_accuracy: %s\n", recognizer.error().message().c_str());
+    return 1;
+  }
+  // Load both models before timing.
+  Audio warm;
+  warm.sample_rate = 16000;
+  warm.samples.assign(1600, 0.0f);
+  (void)recognizer->recognize(warm);
+  (void)recognizer->align(warm, "a");
+  const double load_s = cpu_seconds() - load_start;
+
+  Pooled aligned, recognized, amplitude;
+  std::vector<std::string> voice_list;
+  for (std::stringstream ss(voices); ss.good();) {
+    std::string v;
+    std::getline(ss, v, ',');
+    if (!v.empty()) voice_list.push_back(v);
+  }
+  int done = 0;
+  const int total = sentences * int(voice_list.size());
+  for (const std::string& voice : voice_list)
+    for (int i = 0; i < sentences; ++i) {
+      const char* text = bench::kLipsyncSentences[std::size_t(i)];
+      auto spoken = speak(text, {voice});
+      if (!spoken) {
+        std::fprintf(stderr, "lipsync_accuracy: %s\n", spoken.error().message().c_str());
+        return 1;
+      }
+      const double duration = spoken->audio.duration_s();
+      const MouthTrack truth = animate(spoken->phones, duration);
+      {
+        const double t0 = cpu_seconds();
+        auto phones = recognizer->align(spoken->audio, text);
+        aligned.cpu_s += cpu_seconds() - t0;
+        ++aligned.sentences;
+        if (!phones) ++aligned.failures;
+        aligned.add(truth, phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX));
+        aligned.audio_s += duration;
+      }
+      {
+        const double t0 = cpu_seconds();
+        auto phones = recognizer->recognize(spoken->audio);
+        recognized.cpu_s += cpu_seconds() - t0;
+        ++recognized.sentences;
+        if (!phones) ++recognized.failures;
+        recognized.add(truth, phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX));
+        recognized.audio_s += duration;
+      }
+      {
+        const double t0 = cpu_seconds();
+        const MouthTrack track = amplitude_track(spoken->audio);
+        amplitude.cpu_s += cpu_seconds() - t0;
+        ++amplitude.sentences;
+        amplitude.add(truth, track);
+        amplitude.audio_s += duration;
+      }
+      ++done;
+      std::fprintf(stderr, "\rlipsync_accuracy: %d/%d", done, total);
+    }
+  std::fprintf(stderr, "\n");
+  std::printf("%d sentences x %zu voices (%s), %.1f s of speech; models loaded in %.2f s CPU\n", sentences, voice_list.size(), voices.c_str(),
+              aligned.audio_s, load_s);
+  nlohmann::json out;
+  out["with_transcript"] = report("aligned", aligned);
+  out["without_transcript"] = report("recognized", recognized);
+  out["amplitude"] = report("amplitude", amplitude);
+  out["audio_s"] = aligned.audio_s;
+  out["model_load_cpu_s"] = load_s;
+  if (json) std::printf("%s\n", out.dump(2).c_str());
+  return 0;
+}
