@@ -179,11 +179,12 @@ struct Recognizer::Impl {
     }
     const bool wrote = ::write(fd, dict.data(), dict.size()) == ssize_t(dict.size());
     ::close(fd);
-    // Wide beams: the grammar is small, and with narrow ones the search can lose every path to the
-    // final state ("Final result does not match the grammar"); no word insertion penalty, each
-    // phone being a word here.
+    // Wide beams: the grammar is small, and with narrower ones the search can lose every path to
+    // the final state ("Final result does not match the grammar": at 1e-100, 4 of the corpus's
+    // 250 utterances, all in Scottish and Caribbean voices; none at 1e-250); no word insertion
+    // penalty, each phone being a word here.
     if (wrote)
-      aligner = make_decoder({"-hmm", hmm(), "-dict", tmp, "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-100", "-pbeam", "1e-100", "-wbeam", "1e-80", "-wip", "1.0", "-logfn", "/dev/null"});
+      aligner = make_decoder({"-hmm", hmm(), "-dict", tmp, "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-250", "-pbeam", "1e-250", "-wbeam", "1e-200", "-wip", "1.0", "-logfn", "/dev/null"});
     std::remove(tmp);
     if (!aligner) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
     return ok();

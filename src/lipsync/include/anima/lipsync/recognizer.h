@@ -21,8 +21,10 @@ struct RecognizerOptions {
   // en-us/ (the acoustic model), en-us-phone.lm.bin, cmudict-en-us.dict.
   std::filesystem::path model_dir = "/usr/share/pocketsphinx/model/en-us";
   // Search beams and language weight of the phone recognizer (pocketsphinx's -beam, -pbeam,
-  // -lw): narrower beams than pocketsphinx's defaults run about 30 times faster.
-  double beam = 1e-10, phone_beam = 1e-10, language_weight = 2.0;
+  // -lw), chosen on 24 corpus utterances: pocketsphinx's defaults (1e-48, 1e-48, 10) ran 8 x real
+  // time; these 0.19 s of CPU per second of audio at 54.8% frame accuracy (1e-10 / 1e-10: 0.31 s
+  // at 54.2%; 1e-8 / 1e-8: 0.13 s at 40.8%; weight 1: 0.46 s at 54.9%, 4: 34.5%).
+  double beam = 1e-11, phone_beam = 1e-8, language_weight = 2.0;
 };
 
 // Called with the share of the audio done, 0..1.
