@@ -1,5 +1,5 @@
 // Audio through libsndfile (reading, writing) and libsamplerate (rate conversion).
-#include "anima/lipsync/audio.h"
+#include "anima/lipsync/audio_io.h"
 
 #include <samplerate.h>
 #include <sndfile.h>

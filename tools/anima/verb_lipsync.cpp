@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "anima/core/file.h"
+#include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/lipsync.h"
 #include "anima/lipsync/visemes.h"
 #include "verbs.h"

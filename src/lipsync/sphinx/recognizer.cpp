@@ -16,6 +16,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/espeak.h"
 
 namespace anima::lipsync {

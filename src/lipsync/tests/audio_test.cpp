@@ -12,7 +12,7 @@
 #include <numbers>
 #include <random>
 
-#include "anima/lipsync/audio.h"
+#include "anima/lipsync/audio_io.h"
 
 namespace {
 

@@ -17,6 +17,7 @@
 
 #include "anima/core/file.h"
 #include "anima/core/test_support.h"
+#include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/espeak.h"
 
 #define STB_IMAGE_IMPLEMENTATION
