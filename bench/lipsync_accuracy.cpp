@@ -104,24 +104,18 @@ int main(int argc, char** argv) {
       }
       const double duration = spoken->audio.duration_s();
       const MouthTrack truth = animate(spoken->phones, duration);
-      {
+      // One method on this utterance: timed, scored; a failure scores as silence.
+      const auto run = [&](Pooled& into, auto&& method) {
         const double t0 = cpu_seconds();
-        auto phones = recognizer->align(spoken->audio, text);
-        aligned.cpu_s += cpu_seconds() - t0;
-        ++aligned.sentences;
-        if (!phones) ++aligned.failures;
-        aligned.add(truth, phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX));
-        aligned.audio_s += duration;
-      }
-      {
-        const double t0 = cpu_seconds();
-        auto phones = recognizer->recognize(spoken->audio);
-        recognized.cpu_s += cpu_seconds() - t0;
-        ++recognized.sentences;
-        if (!phones) ++recognized.failures;
-        recognized.add(truth, phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX));
-        recognized.audio_s += duration;
-      }
+        auto phones = method();
+        into.cpu_s += cpu_seconds() - t0;
+        ++into.sentences;
+        if (!phones) ++into.failures;
+        into.add(truth, phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX));
+        into.audio_s += duration;
+      };
+      run(aligned, [&] { return recognizer->align(spoken->audio, text); });
+      run(recognized, [&] { return recognizer->recognize(spoken->audio); });
       {
         const double t0 = cpu_seconds();
         const MouthTrack track = amplitude_track(spoken->audio);
