@@ -33,7 +33,16 @@ Result<LipsyncResult> lipsync(const Audio& audio, const LipsyncSettings& s) {
     return out;
   }
   if (method == Method::kAligned) {
-    ANIMA_TRY(out.phones, recognizer->align(audio, s.dialog, &out.guessed_words, s.progress));
+    auto aligned = recognizer->align(audio, s.dialog, &out.guessed_words, s.progress);
+    if (!aligned && s.method != Method::kAuto) return aligned.error();
+    if (aligned) {
+      out.phones = std::move(*aligned);
+    } else {  // auto: a dialog that cannot be aligned still gets a track
+      out.method = Method::kRecognized;
+      out.note = aligned.error().message() + ": recognizing without it";
+      out.guessed_words.clear();
+      ANIMA_TRY(out.phones, recognizer->recognize(audio, s.progress));
+    }
   } else {
     ANIMA_TRY(out.phones, recognizer->recognize(audio, s.progress));
   }

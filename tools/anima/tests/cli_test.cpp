@@ -534,6 +534,13 @@ TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("using the amplitude mode"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("<rhubarbResult>"), std::string::npos);
+  // A dialog without words cannot be aligned: auto recognizes instead and says so; asked for,
+  // alignment fails.
+  r = run_anima("lipsync " + quote(wav.string()) + " --dialog ' ... ' --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("the transcript has no words: recognizing without it"), std::string::npos) << r.err;
+  r = run_anima("lipsync " + quote(wav.string()) + " --dialog ' ... ' --method aligned --quiet");
+  EXPECT_EQ(r.exit_code, 1);
   // Asked for explicitly, a missing model is an error; so is a file that is not audio, and an
   // output folder that does not exist (nothing written).
   r = run_anima("lipsync " + quote(wav.string()) + " --method recognized --model /nonexistent");

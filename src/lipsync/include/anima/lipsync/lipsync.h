@@ -29,8 +29,9 @@ struct LipsyncResult {
   std::string note;                 // why auto fell back, when it did
 };
 
-// Fails for a recognizer that cannot run (model missing when asked for explicitly) or a dialog
-// that cannot be aligned; auto falls back to amplitude when the model is missing.
+// Fails for a recognizer that cannot run (model missing) or a dialog that cannot be aligned, when
+// that method was asked for; auto falls back (saying so in `note`): to recognition when the
+// dialog cannot be aligned, to amplitude when the model is missing.
 Result<LipsyncResult> lipsync(const Audio& audio, const LipsyncSettings& settings = {});
 
 }  // namespace anima::lipsync
