@@ -14,6 +14,7 @@
 
 #include "anima/procedural/humanoid.h"
 #include "rig.h"
+#include "sdf_mesh.h"
 
 namespace anima::procedural {
 namespace {
@@ -139,125 +140,6 @@ float cell_size(int detail) {
   }
 }
 
-struct Grid {
-  int nx = 0, ny = 0, nz = 0;
-  vec3 origin{0};
-  float h = 0;
-  std::vector<float> value;
-  std::size_t index(int i, int j, int k) const {
-    return static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * (static_cast<std::size_t>(j) + static_cast<std::size_t>(ny) * static_cast<std::size_t>(k));
-  }
-  vec3 position(std::size_t idx) const {
-    const auto x = static_cast<int>(idx % static_cast<std::size_t>(nx));
-    const auto y = static_cast<int>((idx / static_cast<std::size_t>(nx)) % static_cast<std::size_t>(ny));
-    const auto z = static_cast<int>(idx / (static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny)));
-    return origin + vec3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) * h;
-  }
-};
-
-struct Polygoniser {
-  const Grid& grid;
-  std::vector<vec3> positions;
-  std::vector<std::uint32_t> indices;
-  std::unordered_map<std::uint64_t, std::uint32_t> edge_vertex;
-
-  std::uint32_t vertex_on_edge(std::size_t a, std::size_t b) {
-    if (a > b) std::swap(a, b);
-    const std::uint64_t key = static_cast<std::uint64_t>(a) * grid.value.size() + b;
-    auto [it, inserted] = edge_vertex.try_emplace(key, static_cast<std::uint32_t>(positions.size()));
-    if (inserted) {
-      const float va = grid.value[a], vb = grid.value[b];
-      const float t = va / (va - vb);  // the signs differ, so va != vb
-      positions.push_back(glm::mix(grid.position(a), grid.position(b), t));
-    }
-    return it->second;
-  }
-
-  // Emits a triangle facing away from the inside corners of its tetrahedron.
-  void triangle(std::uint32_t a, std::uint32_t b, std::uint32_t c, const vec3& outward) {
-    const vec3 n = glm::cross(positions[b] - positions[a], positions[c] - positions[a]);
-    if (glm::dot(n, outward) < 0.0f) std::swap(b, c);
-    indices.insert(indices.end(), {a, b, c});
-  }
-
-  void tetrahedron(const std::array<std::size_t, 4>& g) {
-    std::array<std::size_t, 4> in{}, out{};
-    int n_in = 0, n_out = 0;
-    vec3 c_in(0), c_out(0);
-    for (std::size_t v : g) {
-      if (grid.value[v] < 0.0f) in[static_cast<std::size_t>(n_in++)] = v, c_in += grid.position(v);
-      else out[static_cast<std::size_t>(n_out++)] = v, c_out += grid.position(v);
-    }
-    if (n_in == 0 || n_out == 0) return;
-    const vec3 outward = c_out / static_cast<float>(n_out) - c_in / static_cast<float>(n_in);
-    if (n_in == 1 || n_out == 1) {
-      const bool one_in = n_in == 1;
-      const std::size_t apex = one_in ? in[0] : out[0];
-      const auto& others = one_in ? out : in;
-      triangle(vertex_on_edge(apex, others[0]), vertex_on_edge(apex, others[1]), vertex_on_edge(apex, others[2]),
-               outward);
-      return;
-    }
-    const std::uint32_t e00 = vertex_on_edge(in[0], out[0]), e01 = vertex_on_edge(in[0], out[1]);
-    const std::uint32_t e11 = vertex_on_edge(in[1], out[1]), e10 = vertex_on_edge(in[1], out[0]);
-    triangle(e00, e01, e11, outward);
-    triangle(e00, e11, e10, outward);
-  }
-
-  void run() {
-    static constexpr std::array<std::array<int, 3>, 6> kPermutations = {
-        {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-    for (int k = 0; k + 1 < grid.nz; ++k)
-      for (int j = 0; j + 1 < grid.ny; ++j)
-        for (int i = 0; i + 1 < grid.nx; ++i) {
-          std::array<std::size_t, 8> corner{};
-          int inside = 0;
-          for (int c = 0; c < 8; ++c) {
-            corner[static_cast<std::size_t>(c)] = grid.index(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
-            inside += grid.value[corner[static_cast<std::size_t>(c)]] < 0.0f ? 1 : 0;
-          }
-          if (inside == 0 || inside == 8) continue;
-          for (const auto& perm : kPermutations) {
-            const int b0 = 1 << perm[0], b1 = b0 | (1 << perm[1]);
-            tetrahedron({corner[0], corner[static_cast<std::size_t>(b0)], corner[static_cast<std::size_t>(b1)], corner[7]});
-          }
-        }
-  }
-};
-
-// Marching tetrahedra leaves many slivers. A few rounds of moving each vertex towards the mean
-// of its neighbours and projecting it back onto the surface (one Newton step along the field
-// gradient) even out the triangles without changing the shape or the connectivity.
-void relax(const Body& body, std::vector<vec3>& positions, const std::vector<std::uint32_t>& indices, float h) {
-  const std::size_t n = positions.size();
-  std::vector<std::uint32_t> start(n + 1, 0), neighbours;
-  for (std::uint32_t i : indices) start[i + 1] += 2;
-  for (std::size_t v = 0; v < n; ++v) start[v + 1] += start[v];
-  neighbours.resize(start[n]);
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::size_t t = 0; t + 2 < indices.size(); t += 3)
-    for (int e = 0; e < 3; ++e) {
-      const std::uint32_t a = indices[t + static_cast<std::size_t>(e)], b = indices[t + static_cast<std::size_t>((e + 1) % 3)],
-                          c = indices[t + static_cast<std::size_t>((e + 2) % 3)];
-      neighbours[fill[a]++] = b;
-      neighbours[fill[a]++] = c;  // every neighbour is seen twice: weights stay uniform
-    }
-  std::vector<vec3> next(n);
-  for (int iteration = 0; iteration < 3; ++iteration) {
-    for (std::size_t v = 0; v < n; ++v) {
-      vec3 mean(0.0f);
-      for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) mean += positions[neighbours[k]];
-      const auto count = static_cast<float>(start[v + 1] - start[v]);
-      vec3 p = count > 0 ? glm::mix(positions[v], mean / count, 0.5f) : positions[v];
-      // The field is close to a distance, so one step along the gradient lands on the surface;
-      // the clamp keeps a bad step in thin parts from jumping to another sheet.
-      const float d = std::clamp(body.distance(p), -0.5f * h, 0.5f * h);
-      next[v] = p - d * body.gradient(p, 0.25f * h);
-    }
-    positions.swap(next);
-  }
-}
-
 }  // namespace
 
 Result<SkinnedMesh> make_humanoid_mesh(const HumanoidOptions& options) {
@@ -279,25 +161,13 @@ Result<SkinnedMesh> make_humanoid_mesh(const HumanoidOptions& options) {
   // Mirror-symmetric about x = 0 (grid planes at multiples of h), so both sides come out alike.
   const float half_width = std::ceil(std::max(hi.x, -lo.x) / h) * h;
   lo.x = -half_width, hi.x = half_width;
-  Grid grid;
-  grid.h = h;
-  grid.origin = lo - 2.0f * h;
-  const vec3 cells = (hi - lo) / h + 4.0f;
-  grid.nx = static_cast<int>(std::ceil(cells.x)) + 1;
-  grid.ny = static_cast<int>(std::ceil(cells.y)) + 1;
-  grid.nz = static_cast<int>(std::ceil(cells.z)) + 1;
-  grid.value.resize(static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.ny) * static_cast<std::size_t>(grid.nz));
-  for (std::size_t i = 0; i < grid.value.size(); ++i) grid.value[i] = body.distance(grid.position(i));
-
-  Polygoniser poly{grid, {}, {}, {}};
-  poly.edge_vertex.reserve(grid.value.size() / 4);
-  poly.run();
-
-  relax(body, poly.positions, poly.indices, h);
+  std::vector<vec3> positions;
+  std::vector<std::uint32_t> indices;
+  mesh_field(body, lo, hi, h, positions, indices);
 
   SkinnedMesh mesh;
   mesh.name = "humanoid_body";
-  mesh.positions = std::move(poly.positions);
+  mesh.positions = std::move(positions);
   const std::size_t n = mesh.positions.size();
   mesh.normals.resize(n);
   mesh.influences_per_vertex = 4;
@@ -343,11 +213,11 @@ Result<SkinnedMesh> make_humanoid_mesh(const HumanoidOptions& options) {
 
   // One submesh per part, a triangle going to the part most of its corners belong to.
   std::array<std::vector<std::uint32_t>, kPartCount> by_part;
-  for (std::size_t t = 0; t + 2 < poly.indices.size(); t += 3) {
-    const int a = vertex_part[poly.indices[t]], b = vertex_part[poly.indices[t + 1]], c = vertex_part[poly.indices[t + 2]];
+  for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+    const int a = vertex_part[indices[t]], b = vertex_part[indices[t + 1]], c = vertex_part[indices[t + 2]];
     const int part = (b == c) ? b : a;
     by_part[static_cast<std::size_t>(part)].insert(by_part[static_cast<std::size_t>(part)].end(),
-                                                   {poly.indices[t], poly.indices[t + 1], poly.indices[t + 2]});
+                                                   {indices[t], indices[t + 1], indices[t + 2]});
   }
   for (int part = 0; part < kPartCount; ++part) {
     const auto& tri = by_part[static_cast<std::size_t>(part)];
