@@ -169,9 +169,12 @@ struct Recognizer::Impl {
   Status start_aligner() {
     if (aligner) return ok();
     // A dictionary of one word per phone, written for pocketsphinx to read.
-    char tmp[] = "/tmp/anima_phones_XXXXXX";
-    const int fd = mkstemp(tmp);
-    if (fd < 0) return make_error("cannot write a temporary dictionary");
+    // In the temporary folder ($TMPDIR or /tmp); mkstemp fills in the name's last six characters.
+    std::string path = (std::filesystem::temp_directory_path() / "anima_phones_").string() + std::string(6, 'X');
+    std::vector<char> tmp(path.begin(), path.end());
+    tmp.push_back('\0');
+    const int fd = mkstemp(tmp.data());
+    if (fd < 0) return make_error("cannot write a temporary dictionary", {}, path);
     std::string dict;
     for (int i = 0; i < int(Phone::kSilence); ++i) {
       const Phone p = Phone(i);
@@ -185,8 +188,8 @@ struct Recognizer::Impl {
     // 250 utterances, all in Scottish and Caribbean voices; none at 1e-250); no word insertion
     // penalty, each phone being a word here.
     if (wrote)
-      aligner = make_decoder({"-hmm", hmm(), "-dict", tmp, "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-250", "-pbeam", "1e-250", "-wbeam", "1e-200", "-wip", "1.0", "-logfn", "/dev/null"});
-    std::remove(tmp);
+      aligner = make_decoder({"-hmm", hmm(), "-dict", tmp.data(), "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-250", "-pbeam", "1e-250", "-wbeam", "1e-200", "-wip", "1.0", "-logfn", "/dev/null"});
+    std::remove(tmp.data());
     if (!aligner) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
     return ok();
   }
