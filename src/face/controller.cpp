@@ -42,17 +42,18 @@ FaceState FaceController::evaluate(double t) const {
   if (speech_weight > 0.0f && !speech_.cues.empty()) {
     const lipsync::MouthShape now = speech_.at(t);
     Controls mouth = mouth_controls(now);
-    // The previous cue's shape, while the blend into this one runs.
-    for (std::size_t i = 1; i < speech_.cues.size(); ++i)
-      if (speech_.cues[i].start_s <= t && t < speech_.cues[i].end_s) {
-        const double u = (t - speech_.cues[i].start_s) / speech_blend_s_;
-        if (u < 1.0) {
-          const Controls before = mouth_controls(speech_.cues[i - 1].shape);
-          const float w = float(u);
-          for (int k = 0; k < kControlCount; ++k) mouth[std::size_t(k)] = before[std::size_t(k)] + w * (mouth[std::size_t(k)] - before[std::size_t(k)]);
-        }
-        break;
+    // The previous cue's shape, while the blend into this one runs (the cue holding t by binary
+    // search: evaluate runs every frame).
+    const auto& cues = speech_.cues;
+    const auto it = std::upper_bound(cues.begin(), cues.end(), t, [](double v, const lipsync::MouthCue& c) { return v < c.start_s; });
+    if (it != cues.begin() && it - 1 != cues.begin() && t < (it - 1)->end_s) {
+      const double u = (t - (it - 1)->start_s) / speech_blend_s_;
+      if (u < 1.0) {
+        const Controls before = mouth_controls((it - 2)->shape);
+        const float w = float(u);
+        for (int k = 0; k < kControlCount; ++k) mouth[std::size_t(k)] = before[std::size_t(k)] + w * (mouth[std::size_t(k)] - before[std::size_t(k)]);
       }
+    }
     const bool talking = now != lipsync::MouthShape::kX;
     const float keep = talking ? 1.0f - speech_weight * (1.0f - emotion_under_speech) : 1.0f;
     for (int k = 0; k < kControlCount; ++k) {
