@@ -38,30 +38,48 @@ FaceState FaceController::evaluate(double t) const {
   }
   for (int k = 0; k < kControlCount; ++k) c[std::size_t(k)] = emotion_weight * emotion[std::size_t(k)];
 
-  // Speech: the mouth track's shape, cross-faded into at each cue's start.
+  // Speech: the mouth track's shapes.
   if (speech_weight > 0.0f && !speech_.cues.empty()) {
     const lipsync::MouthShape now = speech_.at(t);
-    Controls mouth = mouth_controls(now);
-    // The previous cue's shape, while the blend into this one runs (the cue holding t by binary
-    // search: evaluate runs every frame).
+    // Shapes cross-fade over each cue boundary, centred on it (half before, half after), the
+    // fade at most 30% of either cue: the shortest closure (50 ms) is still fully shut for 35 ms,
+    // so every P, B and M shows at 30 frames a second. The cue holding t by binary search (evaluate runs
+    // every frame).
     const auto& cues = speech_.cues;
+    auto fade = [&](std::size_t boundary) {  // between cues boundary - 1 and boundary
+      const double a = cues[boundary - 1].end_s - cues[boundary - 1].start_s, b = cues[boundary].end_s - cues[boundary].start_s;
+      return std::max(1e-4, std::min({speech_blend_s_, 0.3 * a, 0.3 * b}));
+    };
+    auto blend = [&](std::size_t boundary) {  // how far into cue `boundary` the mouth is at t
+      const double w = fade(boundary);
+      return std::clamp((t - (cues[boundary].start_s - 0.5 * w)) / w, 0.0, 1.0);
+    };
+    Controls mouth = mouth_controls(now);
     const auto it = std::upper_bound(cues.begin(), cues.end(), t, [](double v, const lipsync::MouthCue& c) { return v < c.start_s; });
-    if (it != cues.begin() && it - 1 != cues.begin() && t < (it - 1)->end_s) {
-      const double u = (t - (it - 1)->start_s) / speech_blend_s_;
-      if (u < 1.0) {
-        const Controls before = mouth_controls((it - 2)->shape);
+    if (it != cues.begin() && t < (it - 1)->end_s) {
+      const auto i = static_cast<std::size_t>(it - cues.begin()) - 1;
+      double u = 1.0;
+      std::size_t from = i, to = i;
+      if (i > 0 && (u = blend(i)) < 1.0) from = i - 1;                      // still fading in
+      else if (i + 1 < cues.size() && (u = blend(i + 1)) > 0.0) to = i + 1;  // already fading out
+      else u = 1.0;
+      if (from != to) {
+        const Controls a = mouth_controls(cues[from].shape), b = mouth_controls(cues[to].shape);
         const float w = float(u);
-        for (int k = 0; k < kControlCount; ++k) mouth[std::size_t(k)] = before[std::size_t(k)] + w * (mouth[std::size_t(k)] - before[std::size_t(k)]);
+        for (int k = 0; k < kControlCount; ++k) mouth[std::size_t(k)] = a[std::size_t(k)] + w * (b[std::size_t(k)] - a[std::size_t(k)]);
       }
     }
+    // While talking, the speech controls (jaw, lips) are the speech's alone, or a surprised
+    // jaw would hold the lips apart on P, B and M; the emotion keeps a share of the mouth's
+    // corners (a smile while talking stays, smaller).
     const bool talking = now != lipsync::MouthShape::kX;
-    const float keep = talking ? 1.0f - speech_weight * (1.0f - emotion_under_speech) : 1.0f;
+    const float keep_corners = talking ? 1.0f - speech_weight * (1.0f - emotion_under_speech) : 1.0f;
+    const float keep_speech = talking ? 1.0f - speech_weight : 1.0f;
     for (int k = 0; k < kControlCount; ++k) {
       const Control ctl = Control(k);
-      const bool mouth_region = is_speech_control(ctl) || ctl == Control::kSmileL || ctl == Control::kSmileR || ctl == Control::kFrownL ||
-                                ctl == Control::kFrownR;
-      if (!mouth_region) continue;
-      c[std::size_t(k)] = c[std::size_t(k)] * keep + speech_weight * mouth[std::size_t(k)];
+      const bool corners = ctl == Control::kSmileL || ctl == Control::kSmileR || ctl == Control::kFrownL || ctl == Control::kFrownR;
+      if (!corners && !is_speech_control(ctl)) continue;
+      c[std::size_t(k)] = c[std::size_t(k)] * (corners ? keep_corners : keep_speech) + speech_weight * mouth[std::size_t(k)];
     }
   }
   if (speech_weight > 0.0f && !visemes_.empty()) {
@@ -91,8 +109,10 @@ FaceState FaceController::evaluate(double t) const {
       float& v = c[std::size_t(ctl)];
       v = v + b * (1.0f - v);
     }
+  // Widened or squinting lids make way for the blink: their offsets would add to the closed
+  // lids' and push them past each other.
   if (b > 0.0f)
-    for (Control ctl : {Control::kEyeWideL, Control::kEyeWideR}) c[std::size_t(ctl)] *= 1.0f - b;
+    for (Control ctl : {Control::kEyeWideL, Control::kEyeWideR, Control::kSquintL, Control::kSquintR}) c[std::size_t(ctl)] *= 1.0f - b;
 
   for (float& v : c) v = std::clamp(v, 0.0f, 1.0f);
   return s;

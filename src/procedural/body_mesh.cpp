@@ -33,24 +33,9 @@ struct Primitive {
   int joint = 0, part = 0, group = 0;
 
   float distance(const vec3& p) const {
-    if (ellipsoid) {
-      // Bound by Quilez: exact on the surface, smooth and cheap elsewhere.
-      const vec3 q = to_local * (p - center);
-      const float k1 = glm::length(q / (radii * radii));
-      if (k1 < 1e-12f) return -std::min(radii.x, std::min(radii.y, radii.z));
-      const float k0 = glm::length(q / radii);
-      return k0 * (k0 - 1.0f) / k1;
-    }
-    const vec3 ab = b - a;
-    const float t = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0f, 1.0f);
-    return glm::length(p - (a + t * ab)) - (ra + (rb - ra) * t);
+    return ellipsoid ? ellipsoid_distance(to_local * (p - center), radii) : round_cone_distance(p, a, b, ra, rb);
   }
 };
-
-float smooth_min(float a, float b, float k) {
-  const float h = std::max(k - std::abs(a - b), 0.0f) / k;
-  return std::min(a, b) - h * h * k * 0.25f;
-}
 
 struct Body {
   std::vector<Primitive> prims;

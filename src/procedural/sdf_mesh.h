@@ -13,6 +13,30 @@
 
 namespace anima::procedural::detail {
 
+// Distance bounds of the primitives both meshes are built from (negative inside).
+// An axis-aligned ellipsoid around the origin, `q` in its frame (Quilez's bound: exact on the
+// surface, smooth and cheap elsewhere).
+inline float ellipsoid_distance(const vec3& q, const vec3& radii) {
+  const float k1 = glm::length(q / (radii * radii));
+  if (k1 < 1e-12f) return -std::min(radii.x, std::min(radii.y, radii.z));
+  const float k0 = glm::length(q / radii);
+  return k0 * (k0 - 1.0f) / k1;
+}
+
+// A round cone: the segment a-b with radius ra at a and rb at b, linear between.
+inline float round_cone_distance(const vec3& p, const vec3& a, const vec3& b, float ra, float rb) {
+  const vec3 ab = b - a;
+  const float t = std::clamp(glm::dot(p - a, ab) / glm::dot(ab, ab), 0.0f, 1.0f);
+  return glm::length(p - (a + t * ab)) - (ra + (rb - ra) * t);
+}
+
+// Polynomial smooth minimum (union) over a blend width k; smooth_max(a, -b, k) subtracts b.
+inline float smooth_min(float a, float b, float k) {
+  const float h = std::max(k - std::abs(a - b), 0.0f) / k;
+  return std::min(a, b) - h * h * k * 0.25f;
+}
+inline float smooth_max(float a, float b, float k) { return -smooth_min(-a, -b, k); }
+
 struct Grid {
   int nx = 0, ny = 0, nz = 0;
   vec3 origin{0};
@@ -103,7 +127,7 @@ struct Polygoniser {
 // of its neighbours and projecting it back onto the surface (one Newton step along the field
 // gradient) even out the triangles without changing the shape or the connectivity.
 template <class Field>
-void relax(const Field& body, std::vector<vec3>& positions, const std::vector<std::uint32_t>& indices, float h) {
+void relax(const Field& body, std::vector<vec3>& positions, const std::vector<std::uint32_t>& indices, float h, int iterations = 3) {
   const std::size_t n = positions.size();
   std::vector<std::uint32_t> start(n + 1, 0), neighbours;
   for (std::uint32_t i : indices) start[i + 1] += 2;
@@ -118,7 +142,7 @@ void relax(const Field& body, std::vector<vec3>& positions, const std::vector<st
       neighbours[fill[a]++] = c;  // every neighbour is seen twice: weights stay uniform
     }
   std::vector<vec3> next(n);
-  for (int iteration = 0; iteration < 3; ++iteration) {
+  for (int iteration = 0; iteration < iterations; ++iteration) {
     for (std::size_t v = 0; v < n; ++v) {
       vec3 mean(0.0f);
       for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) mean += positions[neighbours[k]];
@@ -136,7 +160,8 @@ void relax(const Field& body, std::vector<vec3>& positions, const std::vector<st
 // Samples `field` on a grid of cell `h` covering [lo, hi] with two cells of margin (lo.x and
 // hi.x should be symmetric about 0 for a mirror-symmetric grid), meshes it and relaxes it.
 template <class Field>
-void mesh_field(const Field& field, const vec3& lo, const vec3& hi, float h, std::vector<vec3>& positions, std::vector<std::uint32_t>& indices) {
+void mesh_field(const Field& field, const vec3& lo, const vec3& hi, float h, std::vector<vec3>& positions, std::vector<std::uint32_t>& indices,
+                int relax_iterations = 3) {
   Grid grid;
   grid.h = h;
   grid.origin = lo - 2.0f * h;
@@ -149,7 +174,7 @@ void mesh_field(const Field& field, const vec3& lo, const vec3& hi, float h, std
   Polygoniser poly{grid, {}, {}, {}};
   poly.edge_vertex.reserve(grid.value.size() / 4);
   poly.run();
-  relax(field, poly.positions, poly.indices, h);
+  relax(field, poly.positions, poly.indices, h, relax_iterations);
   positions = std::move(poly.positions);
   indices = std::move(poly.indices);
 }

@@ -23,13 +23,13 @@ Status check_demo_settings(int width, int height, float seconds, int fps, int sh
 }
 
 Result<DemoFrameSink> DemoFrameSink::open(const std::filesystem::path& video, int width, int height, int fps, int frames,
-                                          int sheet_frames, const char* progress_label) {
+                                          int sheet_frames, const char* progress_label, const std::filesystem::path& audio) {
   DemoFrameSink sink;
   sink.frames_ = frames;
   sink.sheet_count_ = std::min(sheet_frames, frames);
   sink.sheet_frames_.reserve(static_cast<std::size_t>(sink.sheet_count_));
   if (!video.empty()) {
-    ANIMA_TRY(VideoWriter writer, VideoWriter::open(video, width, height, fps));
+    ANIMA_TRY(VideoWriter writer, VideoWriter::open(video, width, height, fps, audio));
     sink.video_.emplace(std::move(writer));
   }
   sink.progress_label_ = progress_label;

@@ -18,9 +18,10 @@ Status check_demo_settings(int width, int height, float seconds, int fps, int sh
 
 class DemoFrameSink {
  public:
-  // `video` empty: no video. `progress_label` null: no progress output.
+  // `video` empty: no video. `progress_label` null: no progress output. `audio`: a sound file
+  // muxed into the video (VideoWriter::open).
   static Result<DemoFrameSink> open(const std::filesystem::path& video, int width, int height, int fps, int frames,
-                                    int sheet_frames, const char* progress_label);
+                                    int sheet_frames, const char* progress_label, const std::filesystem::path& audio = {});
   // The next frame, in order.
   Status add(const Image& frame);
   // Closes the video and writes the contact sheet (about 4:3 in cells) to `sheet`.

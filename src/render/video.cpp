@@ -106,7 +106,8 @@ VideoWriter::~VideoWriter() {
 
 std::size_t VideoWriter::frames_written() const { return state_ ? state_->frames : 0; }
 
-Result<VideoWriter> VideoWriter::open(const std::filesystem::path& path, int width, int height, int fps) {
+Result<VideoWriter> VideoWriter::open(const std::filesystem::path& path, int width, int height, int fps,
+                                      const std::filesystem::path& audio) {
   const std::string file = path.string();
   const std::string ext = extension_of(path);
   if (ext != ".mp4" && ext != ".gif")
@@ -115,6 +116,12 @@ Result<VideoWriter> VideoWriter::open(const std::filesystem::path& path, int wid
     return make_error("video size " + std::to_string(width) + "x" + std::to_string(height) + " is out of range (2..8192)",
                       {}, file);
   if (fps < 1 || fps > 240) return make_error("fps " + std::to_string(fps) + " is out of range (1..240)", {}, file);
+  if (!audio.empty()) {
+    if (ext != ".mp4") return make_error("only .mp4 videos can carry sound", {}, file);
+    std::error_code exists_ec;
+    if (!std::filesystem::is_regular_file(audio, exists_ec))
+      return make_error("sound file '" + audio.string() + "' does not exist", {}, file);
+  }
   std::error_code ec;
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
   if (!std::filesystem::is_directory(dir, ec))
@@ -139,6 +146,11 @@ Result<VideoWriter> VideoWriter::open(const std::filesystem::path& path, int wid
   std::vector<std::string> args = {ffmpeg.string(), "-hide_banner", "-nostats", "-loglevel", "error", "-y",
                                    "-f", "rawvideo", "-pix_fmt", "rgba", "-s", size, "-r", std::to_string(fps),
                                    "-i", "-"};
+  if (!audio.empty()) {
+    args.emplace_back("-i");
+    args.push_back(audio.string());
+    for (const char* a : {"-map", "0:v", "-map", "1:a", "-c:a", "aac", "-b:a", "128k"}) args.emplace_back(a);
+  }
   if (ext == ".mp4") {
     // H.264 in yuv420p needs even dimensions: pad odd ones by a pixel rather than refuse.
     for (const char* a : {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-preset", "fast", "-crf", "20",

@@ -1,5 +1,6 @@
 // anima demo [--out DIR] [--size WxH] [--seconds S]: the procedural character walks, then runs,
 // rendered to DIR/demo.mp4 and DIR/demo.png with no asset files and no display.
+// anima demo face [...]: the procedural head speaks (espeak-ng, lip-sync), to DIR/demo_face.mp4.
 // anima demo ik [...] [--json]: the same character on uneven ground with foot placement, looking
 // at and reaching for a moving target, to DIR/demo_ik.mp4 and DIR/demo_ik.png.
 #include <chrono>
@@ -10,8 +11,13 @@
 
 #include <nlohmann/json.hpp>
 
+#include "anima/lipsync/audio_io.h"
+#include "anima/lipsync/espeak.h"
+#include "anima/lipsync/lipsync.h"
+#include "anima/procedural/head.h"
 #include "anima/procedural/humanoid.h"
 #include "anima/render/demo.h"
+#include "anima/render/demo_face.h"
 #include "anima/render/demo_ik.h"
 #include "anima/render/demo_ragdoll.h"
 #include "anima/render/video.h"
@@ -152,6 +158,84 @@ int run_demo_ragdoll(const RagdollOptions& opt) {
       });
 }
 
+struct FaceOptions {
+  FilmOptions film{"out", "960x540", 0.0f, 30, false};  // 0 s: the speech's length plus a second
+  std::string text = "Hello! I'm anima's procedural head. I blink, look about, and smile while I speak. Maybe you'll put me in a game?";
+  std::string voice = "en-us", method = "auto", model;
+  std::uint64_t seed = 7;
+  bool json = false;
+};
+
+// Speech first (espeak-ng says the text; lip-sync finds the mouth shapes in the sound, as it
+// would in a recording), then the film.
+int run_demo_face(const FaceOptions& opt) {
+  render::FaceDemoSettings settings;
+  if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
+  settings.seed = opt.seed;
+  const auto start = std::chrono::steady_clock::now();
+  lipsync::SpeakOptions speak_options;
+  speak_options.voice = opt.voice;
+  auto spoken = lipsync::speak(opt.text, speak_options);
+  if (!spoken) return report_error(spoken.error());
+  std::error_code ec;
+  std::filesystem::create_directories(opt.film.out, ec);
+  if (ec) return report_error(make_error("cannot create the output folder: " + ec.message(), {}, opt.film.out));
+  const std::filesystem::path sound = std::filesystem::path(opt.film.out) / "demo_face.wav";
+  if (auto w = lipsync::write_wav(sound, spoken->audio); !w) return report_error(w.error());
+  lipsync::LipsyncSettings ls;
+  ls.dialog = opt.text;
+  if (opt.method == "aligned") ls.method = lipsync::Method::kAligned;
+  else if (opt.method == "recognized") ls.method = lipsync::Method::kRecognized;
+  else if (opt.method == "amplitude") ls.method = lipsync::Method::kAmplitude;
+  else if (opt.method != "auto") return report_error(make_error("--method must be auto, aligned, recognized or amplitude, got '" + opt.method + "'"));
+  if (!opt.model.empty()) ls.recognizer.model_dir = opt.model;
+  auto synced = lipsync::lipsync(spoken->audio, ls);
+  if (!synced) return report_error(synced.error().in_file(sound.string()));
+  if (!synced->note.empty()) std::fprintf(stderr, "anima: demo face: %s\n", synced->note.c_str());
+  settings.speech = synced->track;
+  if (settings.video) settings.sound = sound;
+
+  auto head = procedural::make_head();
+  if (!head) return report_error(head.error());
+  auto outputs = render::render_face_demo(*head, settings);
+  if (!outputs) return report_error(outputs.error());
+  const render::FaceDemoStats& s = outputs->stats;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr,
+               "anima: demo face: %d frames, %.1f s; %.2f s of speech, %zu mouth cues (%s); %d blinks, %d saccades, %d emotion changes; "
+               "lips apart at most %.1f mm when closed (%d A cues), at least %.1f mm wide open (%d D cues); lids %.1f mm apart "
+               "shut (%d frames), %.1f mm open\n",
+               s.frames, seconds, spoken->audio.duration_s(), settings.speech.cues.size(), lipsync::method_name(synced->method), s.blinks,
+               s.saccades, s.emotion_changes, s.closed_lip_gap_max_m * 1000.0f, s.closed_cues, s.open_lip_gap_min_m * 1000.0f,
+               s.open_cues, s.shut_lid_gap_max_m * 1000.0f, s.shut_frames, s.open_lid_gap_max_m * 1000.0f);
+  if (opt.json) {
+    nlohmann::ordered_json j{{"frames", s.frames},
+                             {"speech_s", round_to(spoken->audio.duration_s(), 1e3)},
+                             {"method", lipsync::method_name(synced->method)},
+                             {"cues", settings.speech.cues.size()},
+                             {"blinks", s.blinks},
+                             {"saccades", s.saccades},
+                             {"emotion_changes", s.emotion_changes},
+                             {"closed_cues", s.closed_cues},
+                             {"closed_lip_gap_max_m", round_to(s.closed_lip_gap_max_m, 1e5)},
+                             {"open_cues", s.open_cues},
+                             {"open_lip_gap_min_m", round_to(s.open_lip_gap_min_m, 1e5)},
+                             {"lip_gap_max_m", round_to(s.lip_gap_max_m, 1e5)},
+                             {"shut_frames", s.shut_frames},
+                             {"shut_lid_gap_max_m", round_to(s.shut_lid_gap_max_m, 1e5)},
+                             {"open_lid_gap_max_m", round_to(s.open_lid_gap_max_m, 1e5)},
+                             {"max_smile", round_to(s.max_smile, 1e3)},
+                             {"sound", sound.string()},
+                             {"video", outputs->video.string()},
+                             {"sheet", outputs->sheet.string()}};
+    std::cout << j.dump() << "\n";
+  } else {
+    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
+    std::printf("%s\n", outputs->sheet.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_demo_verb(CLI::App& app) {
@@ -166,7 +250,8 @@ void add_demo_verb(CLI::App& app) {
       "  anima demo --out /tmp/demo --size 640x360 --seconds 4\n"
       "  anima demo --no-video\n"
       "  anima demo ik               (the IK demo: see anima demo ik --help)\n"
-      "  anima demo ragdoll          (the ragdoll demo: see anima demo ragdoll --help)");
+      "  anima demo ragdoll          (the ragdoll demo: see anima demo ragdoll --help)\n"
+      "  anima demo face             (the face demo: see anima demo face --help)");
   add_film_options(verb, *opt);
 
   // `anima demo ik`: a subcommand of demo. Only demo is in the verb registry; its callback
@@ -204,9 +289,33 @@ void add_demo_verb(CLI::App& app) {
   add_film_options(rd, rd_opt->film);
   rd->add_flag("--json", rd_opt->json, "Print the measurements as JSON on stdout");
 
-  add_verb(app, verb, [opt, ik, ik_opt, rd, rd_opt]() -> int {
+  auto face_opt = std::make_shared<FaceOptions>();
+  CLI::App* fc = verb->add_subcommand("face", "The face demo: a procedural head speaks, blinks, looks about and smiles");
+  fc->footer(
+      "espeak-ng speaks the text; lip-sync turns the sound into mouth shapes (aligned to the text with pocketsphinx,\n"
+      "as for a recording; the amplitude method when the model is missing); the face controller drives the\n"
+      "procedural head's morph targets with them, with procedural blinks, saccades around a gaze on the camera\n"
+      "(one glance away), emotions changing while it talks (neutral, a smile, surprise, a smile) and a little\n"
+      "head sway. Writes DIR/demo_face.wav, DIR/demo_face.mp4 (the sound muxed in; needs ffmpeg) and\n"
+      "DIR/demo_face.png. --seconds 0 (the default) lasts the speech plus a second. --json prints what was\n"
+      "measured on the morphed mesh: the lips' gap on closed (A) and wide open (D) shapes, the lids' gap in\n"
+      "blinks, how many blinks, saccades and emotion changes.\n"
+      "Examples:\n"
+      "  anima demo face\n"
+      "  anima demo face --text \"Bob bought a big map.\" --voice en-gb\n"
+      "  anima demo face --size 480x270 --no-video --json");
+  add_film_options(fc, face_opt->film);
+  fc->add_option("--text", face_opt->text, "What the head says");
+  fc->add_option("--voice", face_opt->voice, "espeak-ng voice (default en-us; en-gb, en-us+f3, ...)");
+  fc->add_option("--method", face_opt->method, "Lip-sync method: auto (default), aligned, recognized, amplitude");
+  fc->add_option("--model", face_opt->model, "pocketsphinx model folder (default /usr/share/pocketsphinx/model/en-us)");
+  fc->add_option("--seed", face_opt->seed, "Seed of the blinks and saccades (default 7)");
+  fc->add_flag("--json", face_opt->json, "Print the measurements as JSON on stdout");
+
+  add_verb(app, verb, [opt, ik, ik_opt, rd, rd_opt, fc, face_opt]() -> int {
     if (ik->parsed()) return run_demo_ik(*ik_opt);
     if (rd->parsed()) return run_demo_ragdoll(*rd_opt);
+    if (fc->parsed()) return run_demo_face(*face_opt);
     render::DemoSettings settings;
     if (auto applied = apply_film_options(*opt, settings); !applied) return report_error(applied.error());
     const auto start = std::chrono::steady_clock::now();

@@ -30,10 +30,13 @@ TEST(FaceController, ChannelsCombineByPriority) {
   EXPECT_NEAR(get(a, Control::kSmileL), 0.4f, 1e-6f);
   // D: the jaw wide open, after the 50 ms blend from A.
   const FaceState d = f.evaluate(1.35);
-  EXPECT_NEAR(get(d, Control::kJawOpen), 0.8f + 0.4f * 0.05f, 1e-5f);
+  EXPECT_NEAR(get(d, Control::kJawOpen), 0.8f, 1e-5f);  // the speech's own: the smile's jaw does not add
   EXPECT_NEAR(get(d, Control::kLipsPressed), 0.0f, 1e-6f);
-  const FaceState blending = f.evaluate(1.225);
-  EXPECT_NEAR(get(blending, Control::kLipsPressed), 0.5f, 1e-4f);  // halfway from A to D
+  // The 50 ms cross-fade from A to D is centred on the boundary at 1.2 s.
+  EXPECT_NEAR(get(f.evaluate(1.2), Control::kLipsPressed), 0.5f, 1e-4f);
+  EXPECT_NEAR(get(f.evaluate(1.19), Control::kLipsPressed), 0.7f, 1e-4f);
+  EXPECT_NEAR(get(f.evaluate(1.22), Control::kLipsPressed), 0.1f, 1e-4f);
+  EXPECT_NEAR(get(f.evaluate(1.17), Control::kLipsPressed), 1.0f, 1e-6f);
   // Surprise fades in over 0.5 s from 2.0: halfway at 2.25.
   EXPECT_NEAR(get(f.evaluate(2.25), Control::kEyeWideL), 0.5f, 1e-5f);
   EXPECT_NEAR(get(f.evaluate(2.25), Control::kSmileL), 0.5f, 1e-5f);
@@ -50,6 +53,23 @@ TEST(FaceController, ChannelsCombineByPriority) {
     EXPECT_GE(v, 0.0f);
     EXPECT_LE(v, 1.0f);
   }
+}
+
+// A surprised face opens the jaw; a P, B or M said in surprise still shuts the lips, and the
+// jaw comes back to the emotion when the talking stops.
+TEST(FaceController, SpeechOwnsTheJawWhileTalking) {
+  FaceController f;
+  f.set_emotions({{0.0, Emotion::kSurprise, 1.0f, 0.01}});
+  lipsync::MouthTrack speech;
+  speech.duration_s = 2.0;
+  speech.cues = {{0.0, 0.5, S::kX}, {0.5, 0.7, S::kA}, {0.7, 2.0, S::kX}};
+  f.set_speech(speech);
+  const float surprised_jaw = get(f.evaluate(0.3), Control::kJawOpen);
+  EXPECT_GT(surprised_jaw, 0.2f);
+  const FaceState a = f.evaluate(0.65);
+  EXPECT_EQ(get(a, Control::kJawOpen), 0.0f);
+  EXPECT_NEAR(get(a, Control::kLipsPressed), 1.0f, 1e-6f);
+  EXPECT_NEAR(get(f.evaluate(1.0), Control::kJawOpen), surprised_jaw, 1e-6f);
 }
 
 TEST(FaceController, GazeWithSaccadesAndVisemes) {

@@ -3,10 +3,13 @@
 
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "anima/io/png.h"
 #include "anima/render/image.h"
@@ -221,6 +224,43 @@ TEST(Video, OddSizeIsPaddedAndGifWorks) {
   EXPECT_EQ(run("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width "
                 "-of csv=p=0 '" + (dir.path / "a.gif").string() + "'"),
             "64,6");
+}
+
+// A 16-bit mono WAV of a 440 Hz tone, written by hand (the render module reads no audio).
+void write_tone(const fs::path& path, double seconds, int rate = 16000) {
+  const auto n = static_cast<std::uint32_t>(seconds * rate);
+  std::vector<std::uint8_t> b;
+  auto u32 = [&](std::uint32_t v) { for (int i = 0; i < 4; ++i) b.push_back(std::uint8_t(v >> (8 * i))); };
+  auto u16 = [&](std::uint16_t v) { b.push_back(std::uint8_t(v)), b.push_back(std::uint8_t(v >> 8)); };
+  auto tag = [&](const char* t) { b.insert(b.end(), t, t + 4); };
+  tag("RIFF"), u32(36 + 2 * n), tag("WAVE"), tag("fmt "), u32(16), u16(1), u16(1), u32(std::uint32_t(rate)), u32(std::uint32_t(2 * rate)), u16(2), u16(16);
+  tag("data"), u32(2 * n);
+  for (std::uint32_t i = 0; i < n; ++i) u16(std::uint16_t(std::int16_t(8000.0 * std::sin(2.0 * 3.14159265 * 440.0 * i / rate))));
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  std::fwrite(b.data(), 1, b.size(), f);
+  std::fclose(f);
+}
+
+TEST(Video, SoundIsMuxedIn) {
+  REQUIRE_FFMPEG();
+  TempDir dir;
+  write_tone(dir.path / "tone.wav", 0.5);
+  auto writer = VideoWriter::open(dir.path / "talk.mp4", 64, 48, 30, dir.path / "tone.wav");
+  ASSERT_TRUE(writer) << writer.error().message();
+  for (const Image& f : moving_square(15, 64, 48)) ASSERT_TRUE(writer->write(f));
+  ASSERT_TRUE(writer->finish());
+  const std::string file = "'" + (dir.path / "talk.mp4").string() + "'";
+  EXPECT_EQ(run("ffprobe -v error -show_entries stream=codec_type,codec_name -of csv=p=0 " + file), "h264,video\naac,audio");
+  const double sound_s = std::atof(run("ffprobe -v error -select_streams a:0 -show_entries stream=duration -of csv=p=0 " + file).c_str());
+  EXPECT_NEAR(sound_s, 0.5, 0.05);
+  // Sound only goes into an MP4, and the file must be there.
+  auto gif = VideoWriter::open(dir.path / "talk.gif", 64, 48, 30, dir.path / "tone.wav");
+  ASSERT_FALSE(gif);
+  EXPECT_NE(gif.error().what.find("sound"), std::string::npos) << gif.error().what;
+  auto missing = VideoWriter::open(dir.path / "x.mp4", 64, 48, 30, dir.path / "nothing.wav");
+  ASSERT_FALSE(missing);
+  EXPECT_NE(missing.error().what.find("nothing.wav"), std::string::npos) << missing.error().what;
 }
 
 TEST(Video, ErrorsAreClearAndLeaveNoFile) {

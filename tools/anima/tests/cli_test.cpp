@@ -494,6 +494,32 @@ TEST(Cli, CompressOutWritesAnAnimaFileThatSamplesLikeTheSource) {
   fs::remove_all(tmp);
 }
 
+// The face demo end to end: espeak-ng speaks, lip-sync aligns the text, the controller drives the
+// procedural head; what the morph did to the mesh is measured.
+TEST(Cli, DemoFaceShutsTheLipsOnEveryClosureAndOpensThemWide) {
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_face_" + std::to_string(::getpid()));
+  const ToolRun r = run_anima("demo face --text 'Bob bought a big map.' --size 192x108 --no-video --json --out " + quote(tmp.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // As long as the speech plus a second, at 30 frames a second.
+  EXPECT_EQ(j["frames"].get<int>(), int(std::lround((j["speech_s"].get<double>() + 1.0) * 30.0)));
+  EXPECT_EQ(j["method"], "aligned");
+  // B, b, b, m, p: five closures, each shown with the lips together in at least one frame
+  // (measured -0.07 mm: pressed); the "o" of Bob and the "a" of map open them by centimetres.
+  EXPECT_GE(j["closed_cues"].get<int>(), 4);
+  EXPECT_LT(j["closed_lip_gap_max_m"].get<double>(), 0.001);
+  EXPECT_GE(j["open_cues"].get<int>(), 1);
+  EXPECT_GT(j["open_lip_gap_min_m"].get<double>(), 0.012);
+  // Eyes open between blinks (measured 12 mm in the middle), the smile of the emotion track.
+  EXPECT_GT(j["open_lid_gap_max_m"].get<double>(), 0.008);
+  EXPECT_LT(j["open_lid_gap_max_m"].get<double>(), 0.016);
+  EXPECT_GT(j["max_smile"].get<double>(), 0.5);
+  EXPECT_EQ(j["emotion_changes"].get<int>(), 3);
+  EXPECT_TRUE(fs::exists(j["sheet"].get<std::string>()));
+  EXPECT_TRUE(fs::exists(j["sound"].get<std::string>()));
+  fs::remove_all(tmp);
+}
+
 TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
   const fs::path dir = fs::temp_directory_path() / ("anima_cli_lipsync_" + std::to_string(::getpid()));
   fs::create_directories(dir);

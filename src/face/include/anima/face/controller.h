@@ -2,8 +2,9 @@
 // The face controller (the book's): channels, each its own track over time, combined by priority
 // and weight into controls, then by the rig into morph weights.
 //   emotion (priority 0)  keyed emotions, cross-faded; drives every control
-//   speech  (priority 1)  a lip-sync mouth track (or visemes); drives the speech controls, and
-//                         damps the emotion's mouth (a smile while talking stays, smaller)
+//   speech  (priority 1)  a lip-sync mouth track (or visemes); while talking the speech controls
+//                         (jaw, lips) are its own, and the emotion's mouth corners are damped (a
+//                         smile while talking stays, smaller)
 //   blink   (priority 2)  procedural blinks; the lids close over whatever they were
 //   gaze    (priority 3)  where the eyes look (a target or angles) plus saccades; lids follow
 // Each channel has a weight in [0, 1] (0 turns it off). Per-instance state is this object;
@@ -34,10 +35,11 @@ struct FaceState {
 class FaceController {
  public:
   float emotion_weight = 1.0f, speech_weight = 1.0f, blink_weight = 1.0f, gaze_weight = 1.0f;
-  // How much of the emotion's mouth survives full speech (0: speech takes the mouth entirely).
+  // How much of the emotion's smile / frown survives full speech (0: speech takes the mouth entirely).
   float emotion_under_speech = 0.4f;
 
   void set_emotions(std::vector<EmotionKey> keys);  // sorted by time
+  // Shapes cross-fade over blend_s centred on each cue boundary (at most 30% of either cue).
   void set_speech(lipsync::MouthTrack track, double blend_s = 0.05);
   // Visemes per frame (lipsync::VisemeTrack's frames at `fps`), for viseme rigs.
   void set_visemes(std::vector<Visemes> frames, double fps);

@@ -17,9 +17,12 @@ namespace anima::render {
 class VideoWriter {
  public:
   // Starts ffmpeg for a video of width x height at fps. The format comes from the extension
-  // (.mp4 or .gif). Odd sizes are padded to even for H.264. Errors: unknown extension, bad size
-  // or fps, ffmpeg not found on PATH (or at $ANIMA_FFMPEG), ffmpeg failing to start.
-  static Result<VideoWriter> open(const std::filesystem::path& path, int width, int height, int fps);
+  // (.mp4 or .gif). Odd sizes are padded to even for H.264. `audio` (any file ffmpeg reads, e.g.
+  // a WAV) is muxed in as AAC, .mp4 only; the video lasts as long as the longer of the two.
+  // Errors: unknown extension, bad size or fps, a missing sound file or sound in a GIF, ffmpeg
+  // not found on PATH (or at $ANIMA_FFMPEG), ffmpeg failing to start.
+  static Result<VideoWriter> open(const std::filesystem::path& path, int width, int height, int fps,
+                                  const std::filesystem::path& audio = {});
 
   VideoWriter(VideoWriter&&) noexcept;
   VideoWriter& operator=(VideoWriter&&) noexcept;

@@ -1,0 +1,278 @@
+// The procedural head: closed meshes, the skeleton and landmarks, and what each kind of morph
+// target does to the vertices (by measurement: rays into the eyes, distances from the eye's
+// centre and the jaw's hinge, where the offsets are).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "anima/procedural/head.h"
+
+namespace anima {
+namespace {
+
+using procedural::HeadLandmarks;
+
+const Asset& head() {
+  static const Asset asset = [] {
+    auto made = procedural::make_head({2});  // the demo's detail: its lids are what a viewer sees
+    EXPECT_TRUE(made.has_value()) << (made ? "" : made.error().what);
+    return made ? std::move(*made) : Asset{};
+  }();
+  return asset;
+}
+
+const SkinnedMesh& mesh() { return head().meshes.at(0); }
+
+int target(const std::string& name) {
+  const auto& t = mesh().morph_targets;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i].name == name) return int(i);
+  ADD_FAILURE() << "no target " << name;
+  return 0;
+}
+
+// Positions with the given target weights.
+std::vector<vec3> morphed(const std::vector<std::pair<std::string, float>>& weights) {
+  std::vector<vec3> p = mesh().positions;
+  for (const auto& [name, w] : weights) {
+    const MorphTarget& t = mesh().morph_targets[std::size_t(target(name))];
+    for (std::size_t v = 0; v < p.size(); ++v) p[v] += w * t.position_deltas[v];
+  }
+  return p;
+}
+
+// Which submesh each vertex belongs to (0 skin, 1 eyes, 2 teeth).
+std::vector<int> vertex_submesh() {
+  std::vector<int> s(mesh().vertex_count(), -1);
+  for (std::size_t k = 0; k < mesh().submeshes.size(); ++k) {
+    const Submesh& sm = mesh().submeshes[k];
+    for (std::uint32_t i = sm.first_index; i < sm.first_index + sm.index_count; ++i) s[mesh().indices[i]] = int(k);
+  }
+  return s;
+}
+
+// The submesh of the first triangle a ray hits (Moller-Trumbore), or nothing.
+std::optional<int> first_hit(const std::vector<vec3>& p, const vec3& origin, const vec3& dir) {
+  float best = 1e9f;
+  std::optional<int> hit;
+  for (std::size_t k = 0; k < mesh().submeshes.size(); ++k) {
+    const Submesh& sm = mesh().submeshes[k];
+    for (std::uint32_t i = sm.first_index; i + 2 < sm.first_index + sm.index_count; i += 3) {
+      const vec3 a = p[mesh().indices[i]], b = p[mesh().indices[i + 1]], c = p[mesh().indices[i + 2]];
+      const vec3 e1 = b - a, e2 = c - a, h = glm::cross(dir, e2);
+      const float det = glm::dot(e1, h);
+      if (std::abs(det) < 1e-14f) continue;
+      const vec3 s = origin - a;
+      const float u = glm::dot(s, h) / det;
+      if (u < 0.0f || u > 1.0f) continue;
+      const vec3 q = glm::cross(s, e1);
+      const float v = glm::dot(dir, q) / det;
+      if (v < 0.0f || u + v > 1.0f) continue;
+      const float t = glm::dot(e2, q) / det;
+      if (t > 0.0f && t < best) best = t, hit = int(k);
+    }
+  }
+  return hit;
+}
+
+TEST(Head, SkeletonMeshAndLandmarks) {
+  const Asset& h = head();
+  ASSERT_EQ(h.skeleton.joint_count(), 4u);
+  for (const char* j : {"neck", "head", "eye_l", "eye_r"}) EXPECT_GE(h.skeleton.find(j), 0) << j;
+  EXPECT_TRUE(h.validate().has_value());
+  ASSERT_EQ(h.meshes.size(), 1u);
+  ASSERT_EQ(mesh().submeshes.size(), 3u);
+  EXPECT_EQ(mesh().morph_targets.size(), 29u);
+  EXPECT_EQ(mesh().colors.size(), mesh().vertex_count());
+  EXPECT_GT(mesh().triangle_count(), 40000u);
+  EXPECT_FALSE(procedural::make_head({0}).has_value());
+  EXPECT_FALSE(procedural::make_head({4}).has_value());
+
+  // The eye joints sit at the eyeballs' centres, every eyeball vertex a radius from them.
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<int> sub = vertex_submesh();
+  for (std::size_t v = 0; v < mesh().vertex_count(); ++v) {
+    if (sub[v] != 1) continue;
+    const vec3& p = mesh().positions[v];
+    const float d = glm::length(p - (p.x > 0 ? l.eye_l : l.eye_r));
+    EXPECT_LE(d, l.eye_radius_m + 1e-5f);
+    EXPECT_GE(d, l.eye_radius_m - 0.0007f);
+  }
+  // Bounds: about 19 cm across the ears, the crown at 28.5 cm, symmetric about x = 0.
+  vec3 lo(1e9f), hi(-1e9f);
+  for (const vec3& p : mesh().positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  EXPECT_NEAR(hi.y, l.top_y_m, 0.004f);
+  EXPECT_NEAR(hi.x - lo.x, 0.18f, 0.02f);
+  EXPECT_NEAR(hi.x + lo.x, 0.0f, 0.002f);
+  EXPECT_NEAR(lo.y, 0.0f, 0.003f);  // the neck cut flat at y = 0
+}
+
+// Every submesh is closed and consistently wound: each directed edge once, its reverse once;
+// the skin encloses a head-sized volume on the outside of its normals.
+TEST(Head, MeshesAreClosedAndOutward) {
+  for (std::size_t k = 0; k < mesh().submeshes.size(); ++k) {
+    const Submesh& sm = mesh().submeshes[k];
+    std::map<std::pair<std::uint32_t, std::uint32_t>, int> directed;
+    double volume = 0.0;
+    for (std::uint32_t i = sm.first_index; i + 2 < sm.first_index + sm.index_count; i += 3) {
+      const std::uint32_t t[3] = {mesh().indices[i], mesh().indices[i + 1], mesh().indices[i + 2]};
+      for (int e = 0; e < 3; ++e) ++directed[{t[e], t[(e + 1) % 3]}];
+      volume += glm::dot(mesh().positions[t[0]], glm::cross(mesh().positions[t[1]], mesh().positions[t[2]])) / 6.0;
+    }
+    int bad = 0;
+    for (const auto& [edge, count] : directed) {
+      const auto back = directed.find({edge.second, edge.first});
+      if (count != 1 || back == directed.end() || back->second != 1) ++bad;
+    }
+    EXPECT_EQ(bad, 0) << "submesh " << k << " of " << directed.size() << " edges";
+    EXPECT_GT(volume, 0.0) << "submesh " << k << " is wound inward";
+    if (k == 0) {
+      EXPECT_GT(volume, 0.003);  // litres: head and neck
+      EXPECT_LT(volume, 0.008);
+    }
+  }
+}
+
+// At rest a ray into the middle of either eye meets the eyeball first; with blink_l the left
+// one meets the lid and the right one still the eyeball; half shut, the pupil's top is covered.
+TEST(Head, BlinkShutsTheLidsOverTheEye) {
+  const HeadLandmarks l = procedural::head_landmarks();
+  const vec3 dir(0, 0, -1);
+  const std::vector<vec3> rest = mesh().positions, shut = morphed({{"blink_l", 1.0f}});
+  for (const float dy : {-0.003f, 0.0f, 0.003f})
+    for (const float dx : {-0.004f, 0.0f, 0.004f}) {
+      const vec3 left = l.eye_l + vec3(dx, dy, 0.1f), right = l.eye_r + vec3(dx, dy, 0.1f);
+      EXPECT_EQ(first_hit(rest, left, dir), std::optional<int>(1)) << dx << " " << dy;
+      EXPECT_EQ(first_hit(shut, left, dir), std::optional<int>(0)) << "shut, ray at " << dx << " " << dy;
+      EXPECT_EQ(first_hit(shut, right, dir), std::optional<int>(1)) << dx << " " << dy;
+    }
+}
+
+// The lids turn about the eye's centre: at any weight of the lid targets no skin near the
+// eye comes inside the eyeball (at partial weights a lid point moves on the chord of its turn,
+// a little nearer the centre than at either end).
+TEST(Head, LidsStayOutsideTheEyeball) {
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<int> sub = vertex_submesh();
+  for (const char* name : {"blink_l", "eye_wide_l", "squint_l"})
+    for (const float w : {0.25f, 0.5f, 0.75f, 1.0f}) {
+      const std::vector<vec3> p = morphed({{name, w}});
+      float nearest = 1e9f;
+      for (std::size_t v = 0; v < p.size(); ++v)
+        if (sub[v] == 0 && glm::length(mesh().positions[v] - l.eye_l) < 0.025f) nearest = std::min(nearest, glm::length(p[v] - l.eye_l));
+      EXPECT_GT(nearest, l.eye_radius_m + 0.0002f) << name << " at " << w;
+    }
+}
+
+// The jaw turns the chin down about the hinge, the lower teeth with it; the forehead and the
+// upper teeth stay.
+TEST(Head, JawOpenTurnsTheLowerFace) {
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<int> sub = vertex_submesh();
+  const std::vector<vec3> open = morphed({{"jaw_open", 1.0f}});
+  // The chin: the most forward skin vertex low on the face.
+  std::size_t chin = 0;
+  for (std::size_t v = 0; v < open.size(); ++v)
+    if (sub[v] == 0 && mesh().positions[v].y < l.mouth.y - 0.03f && mesh().positions[v].z > mesh().positions[chin].z) chin = v;
+  EXPECT_LT(open[chin].y - mesh().positions[chin].y, -0.015f);
+  EXPECT_NEAR(glm::length(open[chin] - l.jaw_hinge), glm::length(mesh().positions[chin] - l.jaw_hinge), 1e-4f);
+  int lower_teeth = 0, upper_teeth = 0;
+  for (std::size_t v = 0; v < open.size(); ++v) {
+    const vec3& p = mesh().positions[v];
+    if (sub[v] == 0 && p.y > 0.2f) EXPECT_EQ(open[v], p);
+    if (sub[v] != 2) continue;
+    if (open[v] == p) {
+      ++upper_teeth;
+    } else {
+      ++lower_teeth;
+      EXPECT_NEAR(glm::length(open[v] - l.jaw_hinge), glm::length(p - l.jaw_hinge), 1e-5f);
+      EXPECT_LT(open[v].y, p.y - 0.01f);
+    }
+  }
+  EXPECT_GT(upper_teeth, 0);
+  EXPECT_EQ(lower_teeth, upper_teeth);
+  // The lips apart in the middle: pressed closes the rest gap, the jaw opens it by centimetres.
+  auto lip_gap = [&](const std::vector<vec3>& p) {
+    float top = 1e9f, bottom = -1e9f;
+    for (std::size_t v = 0; v < p.size(); ++v) {
+      const vec3& r = mesh().positions[v];
+      if (sub[v] != 0 || std::abs(r.x) > 0.002f || r.z < l.mouth.z - 0.012f) continue;
+      if (r.y > l.mouth.y && r.y < l.mouth.y + 0.012f) top = std::min(top, p[v].y);
+      if (r.y <= l.mouth.y && r.y > l.mouth.y - 0.012f) bottom = std::max(bottom, p[v].y);
+    }
+    return top - bottom;
+  };
+  EXPECT_GT(lip_gap(mesh().positions), 0.002f);
+  EXPECT_LT(lip_gap(morphed({{"lips_pressed", 1.0f}})), 0.0005f);
+  EXPECT_GT(lip_gap(open), 0.02f);
+}
+
+// Left and right targets mirror each other and stay on their side: the centre and the total
+// of each offset field over the surface (weighted by vertex area, so the two sides' different
+// triangulations do not count); the look targets turn only their eyeball, by the angles the
+// face controls use.
+TEST(Head, SidedTargetsMirrorAndLooksTurnTheEyes) {
+  std::vector<float> area(mesh().vertex_count(), 0.0f);
+  for (std::size_t i = 0; i + 2 < mesh().indices.size(); i += 3) {
+    const vec3 a = mesh().positions[mesh().indices[i]], b = mesh().positions[mesh().indices[i + 1]], c = mesh().positions[mesh().indices[i + 2]];
+    const float third = glm::length(glm::cross(b - a, c - a)) / 6.0f;
+    for (int k = 0; k < 3; ++k) area[mesh().indices[i + std::size_t(k)]] += third;
+  }
+  auto centre = [&](const std::string& name, float& total) {
+    const MorphTarget& t = mesh().morph_targets[std::size_t(target(name))];
+    vec3 c(0.0f);
+    total = 0.0f;
+    for (std::size_t v = 0; v < t.position_deltas.size(); ++v) {
+      const float m = glm::length(t.position_deltas[v]) * area[v];
+      c += m * mesh().positions[v], total += m;
+    }
+    return total > 0.0f ? c / total : c;
+  };
+  for (const char* side : {"smile", "frown", "brow_outer_up", "brow_down", "eye_wide", "squint", "blink"}) {
+    float left_total = 0, right_total = 0;
+    const vec3 left = centre(std::string(side) + "_l", left_total), right = centre(std::string(side) + "_r", right_total);
+    EXPECT_GT(left.x, 0.005f) << side;
+    EXPECT_NEAR(left.x, -right.x, 0.001f) << side;
+    EXPECT_NEAR(left.y, right.y, 0.001f) << side;
+    EXPECT_NEAR(left_total, right_total, 0.06f * left_total) << side;  // the lids' rims are triangulated a little differently
+  }
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<int> sub = vertex_submesh();
+  // The pupil's centre: the eyeball vertex furthest along +z.
+  std::size_t pupil_l = 0;
+  for (std::size_t v = 0; v < sub.size(); ++v)
+    if (sub[v] == 1 && mesh().positions[v].x > 0 && mesh().positions[v].z > mesh().positions[pupil_l].z) pupil_l = v;
+  const struct { const char* name; vec3 axis; float deg; } looks[] = {
+      {"look_up_l", {0, 1, 0}, 25.0f}, {"look_down_l", {0, -1, 0}, 30.0f}, {"look_left_l", {1, 0, 0}, 35.0f}, {"look_right_l", {-1, 0, 0}, 35.0f}};
+  for (const auto& look : looks) {
+    const std::vector<vec3> p = morphed({{look.name, 1.0f}});
+    const vec3 gaze = glm::normalize(p[pupil_l] - l.eye_l);
+    EXPECT_NEAR(glm::degrees(std::asin(glm::dot(gaze, look.axis))), look.deg, 0.5f) << look.name;
+    for (std::size_t v = 0; v < p.size(); ++v) {
+      if (sub[v] == 1 && mesh().positions[v].x > 0)
+        EXPECT_NEAR(glm::length(p[v] - l.eye_l), glm::length(mesh().positions[v] - l.eye_l), 1e-5f);
+      else
+        EXPECT_EQ(p[v], mesh().positions[v]) << look.name << " moved a vertex that is not the left eye";
+    }
+  }
+}
+
+// Normals plus their target offsets stay unit length.
+TEST(Head, TargetNormalsStayUnit) {
+  for (const MorphTarget& t : mesh().morph_targets) {
+    ASSERT_EQ(t.normal_deltas.size(), mesh().vertex_count()) << t.name;
+    float worst = 0.0f;
+    for (std::size_t v = 0; v < mesh().vertex_count(); ++v)
+      worst = std::max(worst, std::abs(glm::length(mesh().normals[v] + t.normal_deltas[v]) - 1.0f));
+    EXPECT_LT(worst, 1e-3f) << t.name;
+  }
+}
+
+}  // namespace
+}  // namespace anima
