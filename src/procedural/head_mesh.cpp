@@ -42,7 +42,12 @@ constexpr float kSlitY = 0.0975f;       // where the lips part
 constexpr float kMouthCornerX = 0.0235f;
 constexpr float kJawOpenRad = 0.2793f;  // 16 degrees: about 2.5 cm between the incisors
 
-enum VertexPart : int { kSkinPart, kEyeLPart, kEyeRPart, kUpperTeethPart, kLowerTeethPart };
+enum VertexPart : int { kSkinPart, kEyeLPart, kEyeRPart, kUpperTeethPart, kLowerTeethPart, kTonguePart };
+
+// The tongue at rest: on the mouth's floor behind the lower teeth; tongue_up bends its front
+// part up about a point at its back, toward the palate (as for L, T, D, N).
+const vec3 kTongueCentre(0.0f, 0.089f, 0.06f), kTongueRadii(0.016f, 0.005f, 0.015f), kTongueBend(0.0f, 0.089f, 0.047f);
+constexpr float kTongueUpRad = 0.55f;
 
 float ellipsoid(const vec3& p, const vec3& c, const vec3& r) { return ellipsoid_distance(p - c, r); }
 float smoothstep(float e0, float e1, float x) {
@@ -173,7 +178,7 @@ vec3 turn_about_y(const vec3& p, const vec3& pivot, float angle) {
 
 // One morph target: where a vertex of `part` at rest position p goes at full weight.
 enum class Target : int {
-  kJawOpen, kLipsPressed, kLipsWide, kLipsRound, kLowerLipIn,
+  kJawOpen, kLipsPressed, kLipsWide, kLipsRound, kLowerLipIn, kTongueUp,
   kSmileL, kSmileR, kFrownL, kFrownR, kNoseSneer,
   kBrowInnerUp, kBrowOuterUpL, kBrowOuterUpR, kBrowDownL, kBrowDownR,
   kEyeWideL, kEyeWideR, kSquintL, kSquintR, kBlinkL, kBlinkR,
@@ -181,7 +186,7 @@ enum class Target : int {
   kCount
 };
 constexpr std::array<const char*, static_cast<std::size_t>(Target::kCount)> kTargetNames = {
-    "jaw_open", "lips_pressed", "lips_wide", "lips_round", "lower_lip_in",
+    "jaw_open", "lips_pressed", "lips_wide", "lips_round", "lower_lip_in", "tongue_up",
     "smile_l", "smile_r", "frown_l", "frown_r", "nose_sneer",
     "brow_inner_up", "brow_outer_up_l", "brow_outer_up_r", "brow_down_l", "brow_down_r",
     "eye_wide_l", "eye_wide_r", "squint_l", "squint_r", "blink_l", "blink_r",
@@ -206,7 +211,7 @@ vec3 displaced(Target target, const vec3& p, int part) {
   auto side_of = [](Target t, Target left) { return t == left ? 1.0f : -1.0f; };
   switch (target) {
     case Target::kJawOpen:
-      if (part == kLowerTeethPart) return turn_about_x(p, kJawHinge, kJawOpenRad);
+      if (part == kLowerTeethPart || part == kTonguePart) return turn_about_x(p, kJawHinge, kJawOpenRad);
       return skin ? turn_about_x(p, kJawHinge, kJawOpenRad * jaw_share(p)) : p;
     case Target::kLipsPressed: {
       if (!skin) return p;
@@ -231,6 +236,9 @@ vec3 displaced(Target target, const vec3& p, int part) {
       const float below = smoothstep(-0.0005f, 0.0005f, kSlitY - p.y);
       return p + below * gauss(p, {0, 0.09f, 0.09f}, {0.02f, 0.008f, 0.012f}) * vec3(0.0f, 0.0035f, -0.006f);
     }
+    case Target::kTongueUp:
+      // More of the turn toward the tip, so the tongue curls rather than tilts.
+      return part == kTonguePart ? turn_about_x(p, kTongueBend, -kTongueUpRad * smoothstep(kTongueBend.z, kTongueCentre.z + kTongueRadii.z, p.z)) : p;
     case Target::kSmileL:
     case Target::kSmileR: {
       if (!skin) return p;
@@ -371,6 +379,32 @@ void add_teeth(float y0, float y1, std::vector<vec3>& pos, std::vector<vec4>& co
   }
 }
 
+// A closed ellipsoid (rings x segments, a vertex at each pole on y), triangles facing out.
+void add_ellipsoid(const vec3& centre, const vec3& radii, const vec4& colour, std::vector<vec3>& pos, std::vector<vec4>& colours,
+                   std::vector<std::uint32_t>& idx) {
+  constexpr int kRings = 12, kSegments = 24;
+  const auto first = static_cast<std::uint32_t>(pos.size());
+  for (int r = 0; r <= kRings; ++r) {
+    const float th = 3.14159265f * static_cast<float>(r) / kRings;
+    const int count = (r == 0 || r == kRings) ? 1 : kSegments;
+    for (int k = 0; k < count; ++k) {
+      const float ph = 6.2831853f * static_cast<float>(k) / kSegments;
+      pos.push_back(centre + radii * vec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph)));
+      colours.push_back(colour);
+    }
+  }
+  auto v = [&](int r, int k) -> std::uint32_t {
+    if (r == 0) return first;
+    if (r == kRings) return first + 1 + static_cast<std::uint32_t>((kRings - 1) * kSegments);
+    return first + 1 + static_cast<std::uint32_t>((r - 1) * kSegments + k % kSegments);
+  };
+  for (int r = 0; r < kRings; ++r)
+    for (int k = 0; k < kSegments; ++k) {
+      if (r != 0) add_triangle(pos, idx, v(r, k), v(r, k + 1), v(r + 1, k), centre);
+      if (r + 1 != kRings) add_triangle(pos, idx, v(r, k + 1), v(r + 1, k + 1), v(r + 1, k), centre);
+    }
+}
+
 // Area-weighted vertex normals of a triangle list.
 std::vector<vec3> face_normals(const std::vector<vec3>& pos, const std::vector<std::uint32_t>& idx) {
   std::vector<vec3> n(pos.size(), vec3(0.0f));
@@ -470,6 +504,8 @@ Result<Asset> make_head(const HeadOptions& options) {
   part.resize(pos.size(), kUpperTeethPart);
   add_teeth(0.0865f, 0.0965f, pos, colours, teeth_idx);
   part.resize(pos.size(), kLowerTeethPart);
+  add_ellipsoid(kTongueCentre, kTongueRadii, vec4(0.72f, 0.3f, 0.32f, 1.0f), pos, colours, teeth_idx);
+  part.resize(pos.size(), kTonguePart);
 
   SkinnedMesh mesh;
   mesh.name = "head";

@@ -1,5 +1,5 @@
-// The procedural head is a face the rig finds by itself: every control but the tongue maps to
-// one of its targets, by name, and the controller's channels drive them.
+// The procedural head is a face the rig finds by itself: every control maps to one of its
+// targets, by name, and the controller's channels drive them.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -21,10 +21,8 @@ TEST(ProceduralHead, EveryControlFindsItsTarget) {
   const FaceRig rig = rig_from_names(names);
   EXPECT_TRUE(rig.unmatched.empty()) << rig.unmatched.front();
   EXPECT_FALSE(rig.has_visemes());
-  EXPECT_EQ(rig.mapped_controls(), std::size_t(kControlCount - 1));  // the head has no tongue
-  EXPECT_TRUE(rig.targets[std::size_t(Control::kTongueUp)].empty());
+  EXPECT_EQ(rig.mapped_controls(), std::size_t(kControlCount));
   for (int c = 0; c < kControlCount; ++c) {
-    if (Control(c) == Control::kTongueUp) continue;
     ASSERT_EQ(rig.targets[std::size_t(c)].size(), 1u) << control_name(Control(c));
     EXPECT_EQ(names[std::size_t(rig.targets[std::size_t(c)][0].first)], control_name(Control(c)));
   }

@@ -88,7 +88,7 @@ TEST(Head, SkeletonMeshAndLandmarks) {
   EXPECT_TRUE(h.validate().has_value());
   ASSERT_EQ(h.meshes.size(), 1u);
   ASSERT_EQ(mesh().submeshes.size(), 3u);
-  EXPECT_EQ(mesh().morph_targets.size(), 29u);
+  EXPECT_EQ(mesh().morph_targets.size(), 30u);
   EXPECT_EQ(mesh().colors.size(), mesh().vertex_count());
   EXPECT_GT(mesh().triangle_count(), 40000u);
   EXPECT_FALSE(procedural::make_head({0}).has_value());
@@ -182,21 +182,25 @@ TEST(Head, JawOpenTurnsTheLowerFace) {
     if (sub[v] == 0 && mesh().positions[v].y < l.mouth.y - 0.03f && mesh().positions[v].z > mesh().positions[chin].z) chin = v;
   EXPECT_LT(open[chin].y - mesh().positions[chin].y, -0.015f);
   EXPECT_NEAR(glm::length(open[chin] - l.jaw_hinge), glm::length(mesh().positions[chin] - l.jaw_hinge), 1e-4f);
-  int lower_teeth = 0, upper_teeth = 0;
+  // The lower teeth and the tongue turn with the jaw (on circles about the hinge), the upper
+  // teeth stay.
+  int moved = 0, upper_teeth = 0;
   for (std::size_t v = 0; v < open.size(); ++v) {
     const vec3& p = mesh().positions[v];
-    if (sub[v] == 0 && p.y > 0.2f) EXPECT_EQ(open[v], p);
+    if (sub[v] == 0 && p.y > 0.2f) {
+      EXPECT_EQ(open[v], p);
+    }
     if (sub[v] != 2) continue;
     if (open[v] == p) {
       ++upper_teeth;
     } else {
-      ++lower_teeth;
+      ++moved;
       EXPECT_NEAR(glm::length(open[v] - l.jaw_hinge), glm::length(p - l.jaw_hinge), 1e-5f);
       EXPECT_LT(open[v].y, p.y - 0.01f);
     }
   }
   EXPECT_GT(upper_teeth, 0);
-  EXPECT_EQ(lower_teeth, upper_teeth);
+  EXPECT_GT(moved, upper_teeth);
   // The lips apart in the middle: pressed closes the rest gap, the jaw opens it by centimetres.
   auto lip_gap = [&](const std::vector<vec3>& p) {
     float top = 1e9f, bottom = -1e9f;
@@ -261,6 +265,26 @@ TEST(Head, SidedTargetsMirrorAndLooksTurnTheEyes) {
         EXPECT_EQ(p[v], mesh().positions[v]) << look.name << " moved a vertex that is not the left eye";
     }
   }
+}
+
+// tongue_up curls the tongue's tip up toward the palate (about a centimetre) inside the mouth,
+// its back staying, and moves nothing else.
+TEST(Head, TongueUpCurlsTheTip) {
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<int> sub = vertex_submesh();
+  const std::vector<vec3> up = morphed({{"tongue_up", 1.0f}});
+  std::size_t tip = 0;
+  bool found = false;
+  for (std::size_t v = 0; v < up.size(); ++v) {
+    const vec3& p = mesh().positions[v];
+    if (up[v] == p) continue;
+    EXPECT_EQ(sub[v], 2) << "tongue_up moved a vertex that is not the tongue's";
+    if (!found || p.z > mesh().positions[tip].z) tip = v, found = true;
+    EXPECT_LT(up[v].y, l.mouth.y + 0.014f);  // under the mouth's roof
+    EXPECT_LT(up[v].z, l.mouth.z - 0.015f);  // behind the teeth
+  }
+  ASSERT_TRUE(found);
+  EXPECT_GT(up[tip].y - mesh().positions[tip].y, 0.008f);
 }
 
 // Normals plus their target offsets stay unit length.

@@ -1,20 +1,21 @@
 #pragma once
 // The procedural head: a face for anima::face that needs no asset file. A smooth head and neck
 // (signed distance field, marching tetrahedra, like the body) with a mouth that opens onto a dark
-// cavity with teeth, eye sockets with lids, separate eyeballs (sclera, iris, pupil) on eye joints,
-// and morph targets named as the face controls (face::control_name), so face::rig_from_names
-// maps every one of them:
-//   jaw_open (the lower face turns about the jaw hinge, lower teeth with it), lips_pressed,
-//   lips_wide, lips_round, lower_lip_in, smile_l/r, frown_l/r, nose_sneer, brow_inner_up,
-//   brow_outer_up_l/r, brow_down_l/r, eye_wide_l/r, squint_l/r, blink_l/r (the lids turn about
-//   the eye's centre over the eyeball), look_up/down/left/right_l/r (the eyeballs turn: 25 deg
-//   up, 30 down, 35 sideways, face::gaze_controls' range).
+// cavity with teeth and a tongue, eye sockets with lids, separate eyeballs (sclera, iris, pupil)
+// on eye joints, and morph targets named as the face controls (face::control_name), so
+// face::rig_from_names maps every one of them:
+//   jaw_open (the lower face turns about the jaw hinge, lower teeth and tongue with it),
+//   lips_pressed, lips_wide, lips_round, lower_lip_in, tongue_up (its tip curls up), smile_l/r,
+//   frown_l/r, nose_sneer, brow_inner_up, brow_outer_up_l/r, brow_down_l/r, eye_wide_l/r,
+//   squint_l/r, blink_l/r (the lids turn about the eye's centre over the eyeball),
+//   look_up/down/left/right_l/r (the eyeballs turn: 25 deg up, 30 down, 35 sideways,
+//   face::gaze_controls' range).
 // Drive the gaze either by the look_* targets or by turning the eye joints, not both.
 //
 // Conventions: metres, y up, facing +z, the head's left is +x. Joints: neck (root, at the base
 // of the neck, y = 0), head (the skull's pivot), eye_l, eye_r (the eyeballs' centres). Rest
 // rotations are identity. One mesh, three submeshes: skin (material 0; vertex colours for lips,
-// brows, hair and the mouth's inside), eyes (material 1), teeth (material 2).
+// brows, hair and the mouth's inside), eyes (material 1), teeth and tongue (material 2).
 #include "anima/core/result.h"
 #include "anima/skin/asset.h"
 
