@@ -76,15 +76,15 @@ struct HeadField {
     d = smooth_min(d, round_cone_distance(p, {0, -0.01f, -0.02f}, {0, 0.12f, -0.02f}, 0.056f, 0.05f), 0.03f);  // neck
     return std::max(d, -p.y);  // the neck cut flat at y = 0
   }
-  // The lids: a shell 2.8 mm thick just outside the socket (thick enough for the coarsest grid), open in an almond-shaped band in
+  // The lids: a shell 3.6 mm thick just outside the socket (thick enough for the coarsest grid), open in an almond-shaped band in
   // front of the eye (rims 18 degrees above and 22 below its centre in the middle, meeting
   // at the corners).
   static float lids(const vec3& m) {
     const vec3 q = m - kEyeCentre;
-    const float shell = std::abs(ellipsoid_distance(q, vec3(kSocketRadii.x + 0.005f, kSocketRadii.y + 0.0022f, kSocketRadii.z + 0.0022f))) - 0.0014f;
+    const float shell = std::abs(ellipsoid_distance(q, vec3(kSocketRadii.x + 0.0055f, kSocketRadii.y + 0.0026f, kSocketRadii.z + 0.0026f))) - 0.0018f;
     const float r = std::sqrt(q.y * q.y + q.z * q.z), e = std::atan2(q.y, q.z);
     const float s = std::min(q.x * q.x / (0.015f * 0.015f), 1.0f);
-    const float upper_rim = 0.31f - 0.28f * s, lower_rim = -0.38f + 0.35f * s;
+    const float upper_rim = 0.31f - 0.36f * s, lower_rim = -0.38f + 0.44f * s;  // crossing 14 mm out: closed beyond
     const float upper = smooth_max(shell, r * std::sin(std::clamp(upper_rim - e, -1.5f, 1.5f)), 0.0015f);
     const float lower = smooth_max(shell, r * std::sin(std::clamp(e - lower_rim, -1.5f, 1.5f)), 0.0015f);
     return std::min(upper, lower);
