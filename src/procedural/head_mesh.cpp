@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "anima/procedural/head.h"
+#include "material.h"
 #include "sdf_mesh.h"
 
 namespace anima::procedural {
@@ -583,16 +584,10 @@ Result<Asset> make_head(const HeadOptions& options) {
   asset.source = "procedural head";
   asset.skeleton = make_head_skeleton();
   asset.meshes.push_back(std::move(mesh));
-  auto material = [](const char* name, vec3 colour, float roughness) {
-    Material m;
-    m.name = name;
-    m.base_color = vec4(colour, 1.0f);
-    m.roughness = roughness;
-    return m;
-  };
-  asset.materials.push_back(material("skin", vec3(0.68f, 0.47f, 0.36f), 0.55f));
-  asset.materials.push_back(material("eye", vec3(1.0f), 0.12f));
-  asset.materials.push_back(material("teeth", vec3(1.0f), 0.35f));
+
+  asset.materials.push_back(detail::plain_material("skin", vec3(0.68f, 0.47f, 0.36f), 0.55f));
+  asset.materials.push_back(detail::plain_material("eye", vec3(1.0f), 0.12f));
+  asset.materials.push_back(detail::plain_material("teeth", vec3(1.0f), 0.35f));
   ANIMA_CHECK(asset.validate());
   return asset;
 }

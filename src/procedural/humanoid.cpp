@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rig.h"
+#include "material.h"
 
 namespace anima::procedural {
 namespace detail {
@@ -93,18 +94,11 @@ Result<Asset> make_humanoid(const HumanoidOptions& options) {
   asset.skeleton = make_humanoid_skeleton(options);
   ANIMA_TRY(SkinnedMesh mesh, make_humanoid_mesh(options));
   asset.meshes.push_back(std::move(mesh));
-  // Slightly rough, non-metallic: reads well under a single key light.
-  auto material = [](const char* name, vec3 colour, float roughness) {
-    Material m;
-    m.name = name;
-    m.base_color = vec4(colour, 1.0f);
-    m.roughness = roughness;
-    return m;
-  };
-  asset.materials.push_back(material("skin", vec3(0.86f, 0.64f, 0.52f), 0.6f));
-  asset.materials.push_back(material("shirt", vec3(0.20f, 0.42f, 0.70f), 0.8f));
-  asset.materials.push_back(material("trousers", vec3(0.22f, 0.22f, 0.27f), 0.85f));
-  asset.materials.push_back(material("shoes", vec3(0.35f, 0.22f, 0.14f), 0.5f));
+
+  asset.materials.push_back(detail::plain_material("skin", vec3(0.86f, 0.64f, 0.52f), 0.6f));
+  asset.materials.push_back(detail::plain_material("shirt", vec3(0.20f, 0.42f, 0.70f), 0.8f));
+  asset.materials.push_back(detail::plain_material("trousers", vec3(0.22f, 0.22f, 0.27f), 0.85f));
+  asset.materials.push_back(detail::plain_material("shoes", vec3(0.35f, 0.22f, 0.14f), 0.5f));
   ANIMA_TRY(LocomotionCycle walk, make_locomotion_cycle(Gait::kWalk, options));
   ANIMA_TRY(LocomotionCycle run, make_locomotion_cycle(Gait::kRun, options));
   asset.clips.push_back(std::move(walk.clip));
