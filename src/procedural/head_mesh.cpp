@@ -1,16 +1,17 @@
 // The procedural head (head.h). The skin is one signed distance field: ellipsoids and round cones
 // (cranium, jaw, chin, cheeks, brow, nose, lips, ears, neck) joined by smooth minimums, with the
 // eye sockets and the mouth's cavity (a thin slit through the lips opening onto a rounder space
-// behind them) carved out by smooth maximums; marching tetrahedra make it a closed 2-manifold, as
-// for the body. Eyeballs and teeth are separate closed meshes inside it.
+// behind them) carved out by smooth maximums, and the lids (shells round the sockets, open in an
+// almond-shaped band) added after; marching tetrahedra make it a closed 2-manifold, as for the
+// body. Eyeballs, teeth and the tongue are separate closed meshes inside it.
 //
 // The morph targets are displacement fields evaluated at every vertex, so they work at any mesh
-// detail. The two that would tear or fold as plain offsets are turns instead: the jaw turns the
+// detail. The ones that would tear or fold as plain offsets are turns instead: the jaw turns the
 // lower face about the hinge in front of the ears, and the lids turn about the eye's centre,
 // sliding over the eyeball as real lids do (a lid keeps its distance from the centre, so it
-// never goes into the eyeball), the turn fading out with the angle from the rim so the skin
-// above stretches. Every other target is a smooth local offset small against its radius, so
-// nothing folds either.
+// never goes into the eyeball), gathering onto a meeting line by a curve that keeps the points'
+// order (so the skin above stretches and nothing folds). Every other target is a smooth local
+// offset small against its radius, so nothing folds either.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -421,7 +422,7 @@ std::vector<vec3> face_normals(const std::vector<vec3>& pos, const std::vector<s
 }
 
 // Linear multipliers of the skin colour for lips, brows, hair and the insides of mouth and sockets.
-vec4 skin_colour(const HeadField& field, const vec3& p) {
+vec4 skin_colour(const vec3& p) {
   const vec3 m(std::abs(p.x), p.y, p.z);
   vec3 c(1.0f);
   const float hairline = 0.215f - 0.075f * smoothstep(0.07f, -0.06f, p.z);
@@ -437,7 +438,6 @@ vec4 skin_colour(const HeadField& field, const vec3& p) {
   c = glm::mix(c, vec3(0.35f, 0.1f, 0.1f), inside_mouth);
   const float inside_socket = 1.0f - smoothstep(0.0f, 0.0015f, HeadField::socket(m));
   c = glm::mix(c, vec3(0.8f, 0.55f, 0.55f), inside_socket);
-  (void)field;
   return vec4(c, 1.0f);
 }
 
@@ -491,15 +491,13 @@ Result<Asset> make_head(const HeadOptions& options) {
   const std::size_t skin_vertices = pos.size();
   std::vector<vec4> colours;
   colours.reserve(skin_vertices);
-  for (const vec3& p : pos) colours.push_back(skin_colour(field, p));
+  for (const vec3& p : pos) colours.push_back(skin_colour(p));
   std::vector<int> part(skin_vertices, kSkinPart);
 
   std::vector<std::uint32_t> eye_idx, teeth_idx;
   for (const float s : {1.0f, -1.0f}) {
-    const std::size_t before = pos.size();
     add_eyeball(vec3(s * kEyeCentre.x, kEyeCentre.y, kEyeCentre.z), pos, colours, eye_idx);
     part.resize(pos.size(), s > 0 ? kEyeLPart : kEyeRPart);
-    (void)before;
   }
   add_teeth(0.0985f, 0.1075f, pos, colours, teeth_idx);
   part.resize(pos.size(), kUpperTeethPart);
