@@ -97,6 +97,9 @@ std::vector<TimedPhone> segments(ps_decoder_t* ps, double duration, const std::u
   return out;
 }
 
+// One place in an alignment grammar: phone chains with their prior probabilities.
+using Slot = std::vector<std::pair<std::vector<Phone>, double>>;
+
 bool has_closure(Phone p) {
   return p == Phone::kP || p == Phone::kB || p == Phone::kT || p == Phone::kD || p == Phone::kK || p == Phone::kG || p == Phone::kCH || p == Phone::kJH;
 }
@@ -132,6 +135,24 @@ std::vector<TimedPhone> tidy_alignment(const std::vector<TimedPhone>& in) {
     if (i + 1 < out.size()) out[i].end_s = out[i + 1].start_s = std::clamp(out[i].end_s + kLater, out[i].start_s + kKeep, out[i + 1].end_s - kKeep);
   }
   return out;
+}
+
+// A recognized phone as a slot for re-alignment. The recognizer confuses places of articulation
+// most (P for T, M for N, ...): stops, nasals and F/V get the other places as choices, which the
+// aligner's triphones at 5 ms frames pick better, closed lips favoured (they are what a viewer
+// misses most). Vowel choices lost (50.7% rather than 52.3%), as did skippable phones (52.0%).
+Slot realign_slot(Phone p) {
+  using P = Phone;
+  static const std::vector<std::vector<P>> kPlaces{{P::kP, P::kT, P::kK}, {P::kB, P::kD, P::kG}, {P::kM, P::kN, P::kNG}, {P::kF, P::kTH}, {P::kV, P::kDH}};
+  constexpr double kClosedPrior = 0.9;
+  for (const auto& place : kPlaces) {
+    if (std::find(place.begin(), place.end(), p) == place.end()) continue;
+    const bool closed = target_shape(place[0]) == MouthShape::kA;
+    Slot slot;
+    for (P q : place) slot.push_back({{q}, closed ? (q == place[0] ? kClosedPrior : (1.0 - kClosedPrior) / double(place.size() - 1)) : 1.0 / double(place.size())});
+    return slot;
+  }
+  return {{{p}, 1.0}};
 }
 
 }  // namespace
@@ -197,10 +218,46 @@ struct Recognizer::Impl {
     if (phones) return ok();
     const auto lm = options.model_dir / "en-us-phone.lm.bin";
     if (!std::filesystem::exists(lm)) return make_error("the phone language model is missing (apt install pocketsphinx-en-us)", {}, lm.string());
-    phones = make_decoder({"-hmm", hmm(), "-allphone", lm.string(), "-backtrace", "yes", "-beam", number(options.beam), "-pbeam",
-                           number(options.phone_beam), "-lw", number(options.language_weight), "-logfn", "/dev/null"});
+    phones = make_decoder({"-hmm", hmm(), "-allphone", lm.string(), "-allphone_ci", "yes", "-backtrace", "yes", "-beam", number(options.beam),
+                           "-pbeam", number(options.phone_beam), "-lw", number(options.language_weight), "-logfn", "/dev/null"});
     if (!phones) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
     return ok();
+  }
+
+  // Aligns a sequence of slots (the transcript's words, or recognized phones), each a choice of
+  // phone chains with their prior probabilities: a grammar of slot boundary states b0..bn with an
+  // optional pause loop on every state; between boundaries one chain of phone words per choice.
+  Result<std::vector<TimedPhone>> align_slots(const Audio& audio, const std::vector<Slot>& slots, const Progress& progress) {
+    ANIMA_CHECK(start_aligner());
+    int states = int(slots.size()) + 1;
+    for (const Slot& slot : slots)
+      for (const auto& choice : slot) states += int(choice.first.size()) - 1;
+    logmath_t* lmath = ps_get_logmath(aligner);
+    fsg_model_t* fsg = fsg_model_init("transcript", lmath, 1.0f, states);
+    fsg->start_state = 0;
+    fsg->final_state = int(slots.size());
+    int next_state = int(slots.size()) + 1;
+    for (std::size_t i = 0; i < slots.size(); ++i)
+      for (const auto& [chain, prior] : slots[i]) {
+        int from = int(i);
+        for (std::size_t k = 0; k < chain.size(); ++k) {
+          const int to = k + 1 == chain.size() ? int(i + 1) : next_state++;
+          const int wid = fsg_model_word_add(fsg, phone_word(chain[k]).c_str());
+          fsg_model_trans_add(fsg, from, to, logmath_log(lmath, k == 0 ? prior : 1.0), wid);
+          from = to;
+        }
+      }
+    fsg_model_add_silence(fsg, "<sil>", -1, 0.1f);  // optional pauses anywhere
+    const bool set = ps_set_fsg(aligner, "transcript", fsg) == 0 && ps_set_search(aligner, "transcript") == 0;
+    fsg_model_free(fsg);  // the decoder keeps its own reference
+    if (!set) return make_error("pocketsphinx rejected the transcript's grammar");
+    ANIMA_TRY(const Audio a16, resample(audio, 16000));
+    ANIMA_CHECK(decode(aligner, pcm16(a16), progress));
+    std::vector<TimedPhone> out = tidy_alignment(segments(aligner, a16.duration_s(), &phone_words, 0.005));
+    bool any = false;
+    for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
+    if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
+    return out;
   }
 
   Status start_aligner() {
@@ -251,8 +308,22 @@ Result<Recognizer> Recognizer::create(const RecognizerOptions& options) {
 Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const Progress& progress) {
   ANIMA_CHECK(impl_->start_phones());
   ANIMA_TRY(const Audio a16, resample(audio, 16000));
-  ANIMA_CHECK(decode(impl_->phones, pcm16(a16), progress));
-  return segments(impl_->phones, a16.duration_s(), nullptr);
+  // The two passes take about the same CPU: half the progress each.
+  const auto part = [&](double from) -> Progress {
+    if (!progress) return {};
+    return [&progress, from](double d) { progress(from + 0.5 * d); };
+  };
+  ANIMA_CHECK(decode(impl_->phones, pcm16(a16), impl_->options.realign ? part(0.0) : progress));
+  std::vector<TimedPhone> heard = segments(impl_->phones, a16.duration_s(), nullptr);
+  if (impl_->options.realign) {
+    std::vector<Slot> slots;
+    for (const TimedPhone& p : heard)
+      if (p.phone != Phone::kSilence) slots.push_back(realign_slot(p.phone));
+    if (!slots.empty())
+      if (auto aligned = impl_->align_slots(a16, slots, part(0.5))) return aligned;
+    if (progress) progress(1.0);
+  }
+  return heard;
 }
 
 std::vector<std::vector<Phone>> Recognizer::pronunciations(std::string_view word, bool* guessed) {
@@ -271,13 +342,10 @@ std::vector<std::vector<Phone>> Recognizer::pronunciations(std::string_view word
 Result<std::vector<TimedPhone>> Recognizer::align(const Audio& audio, std::string_view transcript, std::vector<std::string>* guessed,
                                                   const Progress& progress) {
   ANIMA_CHECK(impl_->load_dictionary());
-  ANIMA_CHECK(impl_->start_aligner());
   const std::vector<std::string> words = transcript_words(transcript);
   if (words.empty()) return make_error("the transcript has no words");
-  // The grammar: word boundary states b0..bn with an optional pause loop on each; between
-  // boundaries one chain of phone words per pronunciation.
-  std::vector<std::vector<std::vector<Phone>>> prons;
-  int states = int(words.size()) + 1;
+  // One slot per word, its pronunciations equally likely.
+  std::vector<Slot> slots;
   for (const std::string& w : words) {
     bool g = false;
     auto p = pronunciations(w, &g);
@@ -288,37 +356,11 @@ Result<std::vector<TimedPhone>> Recognizer::align(const Audio& audio, std::strin
     if (!g)
       if (std::vector<Phone> e = pronounce(w); !e.empty() && std::find(p.begin(), p.end(), e) == p.end()) p.push_back(std::move(e));
     if (g && guessed) guessed->push_back(w);
-    for (const auto& chain : p) states += int(chain.size()) - 1;
-    prons.push_back(std::move(p));
+    Slot slot;
+    for (auto& chain : p) slot.emplace_back(std::move(chain), 1.0 / double(p.size()));
+    slots.push_back(std::move(slot));
   }
-  logmath_t* lmath = ps_get_logmath(impl_->aligner);
-  fsg_model_t* fsg = fsg_model_init("transcript", lmath, 1.0f, states);
-  fsg->start_state = 0;
-  fsg->final_state = int(words.size());
-  int next_state = int(words.size()) + 1;
-  for (std::size_t i = 0; i < prons.size(); ++i) {
-    const float share = 1.0f / float(prons[i].size());
-    for (const auto& chain : prons[i]) {
-      int from = int(i);
-      for (std::size_t k = 0; k < chain.size(); ++k) {
-        const int to = k + 1 == chain.size() ? int(i + 1) : next_state++;
-        const int wid = fsg_model_word_add(fsg, phone_word(chain[k]).c_str());
-        fsg_model_trans_add(fsg, from, to, logmath_log(lmath, k == 0 ? share : 1.0), wid);
-        from = to;
-      }
-    }
-  }
-  fsg_model_add_silence(fsg, "<sil>", -1, 0.1f);  // optional pauses anywhere
-  const bool set = ps_set_fsg(impl_->aligner, "transcript", fsg) == 0 && ps_set_search(impl_->aligner, "transcript") == 0;
-  fsg_model_free(fsg);  // the decoder keeps its own reference
-  if (!set) return make_error("pocketsphinx rejected the transcript's grammar");
-  ANIMA_TRY(const Audio a16, resample(audio, 16000));
-  ANIMA_CHECK(decode(impl_->aligner, pcm16(a16), progress));
-  std::vector<TimedPhone> out = tidy_alignment(segments(impl_->aligner, a16.duration_s(), &impl_->phone_words, 0.005));
-  bool any = false;
-  for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
-  if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
-  return out;
+  return impl_->align_slots(audio, slots, progress);
 }
 
 }  // namespace anima::lipsync

@@ -21,10 +21,14 @@ struct RecognizerOptions {
   // en-us/ (the acoustic model), en-us-phone.lm.bin, cmudict-en-us.dict.
   std::filesystem::path model_dir = "/usr/share/pocketsphinx/model/en-us";
   // Search beams and language weight of the phone recognizer (pocketsphinx's -beam, -pbeam,
-  // -lw), chosen on 24 corpus utterances: pocketsphinx's defaults (1e-48, 1e-48, 10) ran 8 x real
-  // time; these 0.19 s of CPU per second of audio at 54.8% frame accuracy (1e-10 / 1e-10: 0.31 s
-  // at 54.2%; 1e-8 / 1e-8: 0.13 s at 40.8%; weight 1: 0.46 s at 54.9%, 4: 34.5%).
-  double beam = 1e-11, phone_beam = 1e-8, language_weight = 2.0;
+  // -lw) on context-independent phones (-allphone_ci), chosen on 60 corpus utterances: with
+  // triphones these beams and weight 2 took 0.20 s of CPU per second of audio for 49.3% frame
+  // accuracy, context-independent 0.036 s for 50.3%, and weight 1 51.6% (0.5: 51.0%, 3: 41.2%;
+  // beams 1e-8 / 1e-6: 41.3%, 1e-14 / 1e-10: 51.2%, 1e-20 / 1e-15 at weight 2: 48.6%).
+  double beam = 1e-11, phone_beam = 1e-8, language_weight = 1.0;
+  // Re-align the recognized phones with the aligner (5 ms frames, triphones, the pause and
+  // closure corrections), each stop, nasal and F/V free to change its place of articulation.
+  bool realign = true;
 };
 
 // Called with the share of the audio done, 0..1.
@@ -38,7 +42,8 @@ class Recognizer {
   Recognizer& operator=(Recognizer&&) noexcept;
   ~Recognizer();
 
-  // The phones in the audio (any rate; resampled to 16 kHz), pauses as silence.
+  // The phones in the audio (any rate; resampled to 16 kHz), pauses as silence. When the
+  // re-alignment fails, the recognizer's own timings.
   Result<std::vector<TimedPhone>> recognize(const Audio& audio, const Progress& progress = {});
   // The transcript's phones where they are in the audio. Fails when no path through the
   // transcript fits the audio (it says something else, or nothing). Words that the dictionary
