@@ -3,6 +3,8 @@
 // anima demo face [...]: the procedural head speaks (espeak-ng, lip-sync), to DIR/demo_face.mp4.
 // anima demo ik [...] [--json]: the same character on uneven ground with foot placement, looking
 // at and reaching for a moving target, to DIR/demo_ik.mp4 and DIR/demo_ik.png.
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -172,6 +174,8 @@ int run_demo_face(const FaceOptions& opt) {
   render::FaceDemoSettings settings;
   if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
   settings.seed = opt.seed;
+  if (std::none_of(opt.text.begin(), opt.text.end(), [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; }))
+    return report_error(make_error("--text has no words to say, got '" + opt.text + "'"));
   const auto start = std::chrono::steady_clock::now();
   lipsync::SpeakOptions speak_options;
   speak_options.voice = opt.voice;

@@ -518,6 +518,14 @@ TEST(Cli, DemoFaceShutsTheLipsOnEveryClosureAndOpensThemWide) {
   EXPECT_TRUE(fs::exists(j["sheet"].get<std::string>()));
   EXPECT_TRUE(fs::exists(j["sound"].get<std::string>()));
   fs::remove_all(tmp);
+  // Nothing to say, an unknown voice: clear errors.
+  ToolRun e = run_anima("demo face --text ' ... ' --no-video --out " + quote(tmp.string()));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("--text has no words"), std::string::npos) << e.err;
+  e = run_anima("demo face --voice xx-nope --no-video --out " + quote(tmp.string()));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("no voice 'xx-nope'"), std::string::npos) << e.err;
+  fs::remove_all(tmp);
 }
 
 TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
