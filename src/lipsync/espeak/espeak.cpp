@@ -39,14 +39,17 @@ std::vector<Phone> phones_of_espeak(const std::string& name) {
   using P = Phone;
   static const std::map<std::string, std::vector<Phone>> kMap = {
       // vowels
-      {"a", {P::kAE}}, {"a#", {P::kAH}}, {"A:", {P::kAA}}, {"A@", {P::kAA, P::kR}}, {"0", {P::kAA}}, {"O:", {P::kAO}}, {"O", {P::kAO}},
+      // "aa": the vowel of "path" and "fasten", ae in American, Scottish and Caribbean voices (RP's
+      // is nearer AA).
+      {"aa", {P::kAE}}, {"a", {P::kAE}}, {"a#", {P::kAH}}, {"A:", {P::kAA}}, {"A@", {P::kAA, P::kR}}, {"0", {P::kAA}}, {"O:", {P::kAO}}, {"O", {P::kAO}},
       {"O2", {P::kAO}}, {"O@", {P::kAO, P::kR}}, {"o@", {P::kAO, P::kR}}, {"V", {P::kAH}}, {"@", {P::kAH}}, {"@2", {P::kAH}}, {"@5", {P::kAH}},
       {"@L", {P::kAH, P::kL}}, {"3", {P::kER}}, {"3:", {P::kER}}, {"E", {P::kEH}}, {"e@", {P::kEH, P::kR}}, {"eI", {P::kEY}}, {"I", {P::kIH}},
       {"I2", {P::kIH}}, {"I#", {P::kIH}}, {"i", {P::kIY}}, {"i:", {P::kIY}}, {"i@", {P::kIY, P::kER}}, {"i@3", {P::kIY, P::kER}},
       {"I@", {P::kIH, P::kR}}, {"IR", {P::kIH, P::kR}}, {"VR", {P::kAH, P::kR}}, {"aI2", {P::kAY}}, {"U", {P::kUH}}, {"U@", {P::kUH, P::kR}}, {"u:", {P::kUW}}, {"aI", {P::kAY}}, {"aI@", {P::kAY, P::kER}},
       {"aI3", {P::kAY, P::kER}}, {"aU", {P::kAW}}, {"aU@", {P::kAW, P::kER}}, {"oU", {P::kOW}}, {"OI", {P::kOY}}, {"@U", {P::kOW}},
       // consonants
-      {"p", {P::kP}}, {"b", {P::kB}}, {"t", {P::kT}}, {"t#", {P::kD}},  // the flap of American "butter": voiced, no silent closure
+      {"p", {P::kP}}, {"b", {P::kB}}, {"t", {P::kT}}, {"t2", {P::kT}}, {"t[", {P::kT}},  // t[: a dental t (Caribbean)
+      {"t#", {P::kD}},  // the flap of American "butter": voiced, no silent closure
        {"d", {P::kD}}, {"k", {P::kK}}, {"g", {P::kG}}, {"f", {P::kF}},
       {"v", {P::kV}}, {"T", {P::kTH}}, {"D", {P::kDH}}, {"s", {P::kS}}, {"z", {P::kZ}}, {"S", {P::kSH}}, {"Z", {P::kZH}}, {"tS", {P::kCH}},
       {"dZ", {P::kJH}}, {"h", {P::kHH}}, {"m", {P::kM}}, {"n", {P::kN}}, {"n-", {P::kN}}, {"N", {P::kNG}}, {"l", {P::kL}}, {"l/", {P::kL}},

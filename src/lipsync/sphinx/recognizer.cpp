@@ -110,6 +110,12 @@ bool has_closure(Phone p) {
 //   neighbours (+2.1 points of frame accuracy).
 // - P/B/M come out short (start 12 ms late, end 17 ms early on average): each gets 5 ms more
 //   before and 10 ms after, from its neighbours (+0.7 points, +-40 ms +0.9).
+// - An L after a vowel starts far too early (median 58 ms; it takes the vowel's glide into it,
+//   which espeak counts as the vowel, its L lasting 10 ms): the vowel takes 90% of it (+2.0
+//   points, +-40 ms +2.2).
+// - Speech before a pause ends too early (the fading end of a phrase is heard as pause; median
+//   20 ms at the end, 10% of utterances over 70 ms): the phone before a pause is held 60 ms
+//   into it, leaving an inner pause at least 50 ms (+1.5 points, +-40 ms +1.5).
 std::vector<TimedPhone> tidy_alignment(const std::vector<TimedPhone>& in) {
   constexpr double kShortPause = 0.1, kEarlier = 0.005, kLater = 0.01, kKeep = 0.01;
   std::vector<TimedPhone> out;
@@ -133,6 +139,20 @@ std::vector<TimedPhone> tidy_alignment(const std::vector<TimedPhone>& in) {
     if (target_shape(out[i].phone) != MouthShape::kA) continue;
     if (i > 0) out[i].start_s = out[i - 1].end_s = std::clamp(out[i].start_s - kEarlier, out[i - 1].start_s + kKeep, out[i].end_s - kKeep);
     if (i + 1 < out.size()) out[i].end_s = out[i + 1].start_s = std::clamp(out[i].end_s + kLater, out[i].start_s + kKeep, out[i + 1].end_s - kKeep);
+  }
+  constexpr double kVowelTakesL = 0.9, kHold = 0.06, kMinPause = 0.05;
+  for (std::size_t i = 1; i < out.size(); ++i)
+    if (out[i].phone == Phone::kL && is_vowel(out[i - 1].phone))
+      out[i].start_s = out[i - 1].end_s = out[i].start_s + kVowelTakesL * (out[i].end_s - out[i].start_s);
+  for (std::size_t i = 1; i + 1 < out.size(); ++i)
+    if (out[i].phone == Phone::kSilence && out[i - 1].phone != Phone::kSilence && out[i + 1].phone != Phone::kSilence)
+      out[i].start_s = out[i - 1].end_s = out[i].start_s + std::clamp(out[i].end_s - out[i].start_s - kMinPause, 0.0, kHold);
+  if (out.size() > 2 && out.back().phone == Phone::kSilence && out[out.size() - 2].phone != Phone::kSilence) {
+    // The final pause may be used up: then the last phone runs to the end (no empty pause).
+    const double start = std::min(out.back().start_s + kHold, out.back().end_s);
+    out[out.size() - 2].end_s = start;
+    if (start >= out.back().end_s) out.pop_back();
+    else out.back().start_s = start;
   }
   return out;
 }

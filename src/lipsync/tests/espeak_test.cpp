@@ -49,7 +49,8 @@ TEST(Espeak, EveryPhonemeOfSeveralVoicesIsKnown) {
   const char* text =
       "The quick brown fox jumps over the lazy dog. She sells sea shells by the shore. Would you like some hot tea or coffee? "
       "Measure the vision of treasure. Fire, hire, tour, pure, poor. Air, care, hair. Near here. Whether which what. "
-      "Little bottle, butter, water. Button, kitten. Car, far, star. Bird, word, nurse. Cure, sure, during. Joyful boys.";
+      "Little bottle, butter, water. Button, kitten. Car, far, star. Bird, word, nurse. Cure, sure, during. Joyful boys. "
+      "Fasten it after class, on the path at the top of the hill; let it sit, that is it.";
   for (const char* voice : {"en-us", "en-gb", "en-gb-scotland", "en-029", "en-gb-x-rp", "en-us+f3", "en+m3"}) {
     auto s = speak(text, {voice});
     ASSERT_TRUE(s.has_value()) << voice << ": " << s.error().message();
