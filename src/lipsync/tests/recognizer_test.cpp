@@ -56,12 +56,10 @@ TEST(Recognizer, AlignmentPutsTheShapesWhereTheyAre) {
       const Score floor = score(truth, constant_track(truth, MouthShape::kB));
       std::printf("aligned %-6s accuracy %.2f kappa %.2f +-40ms %.2f closed %.2f (floor %.2f): %s\n", voice, sc.accuracy, sc.kappa,
                   sc.tolerant_accuracy, sc.closed_lips_hit, floor.accuracy, text);
-      // Below what was measured (0.71-0.97, 0.75-1.0, 1.0), so that a broken aligner fails. 5 ms
-      // frames are better on the corpus (+2.6 points) but not on every sentence: "Please put the
-      // blue box..." in en went from 0.87 to 0.75 within +-40 ms.
-      EXPECT_GT(sc.accuracy, 0.6) << voice << ": " << text;
-      EXPECT_GT(sc.tolerant_accuracy, 0.7) << voice << ": " << text;
-      EXPECT_GE(sc.closed_lips_hit, 0.6) << voice << ": " << text;
+      // Below what was measured (0.80-0.97, 0.84-1.0, 1.0), so that a broken aligner fails.
+      EXPECT_GT(sc.accuracy, 0.7) << voice << ": " << text;
+      EXPECT_GT(sc.tolerant_accuracy, 0.8) << voice << ": " << text;
+      EXPECT_GE(sc.closed_lips_hit, 0.9) << voice << ": " << text;
     }
   }
 }
@@ -88,7 +86,8 @@ TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
     floor_sum += floor.accuracy;
     ++n;
   }
-  EXPECT_GT(sum / n, floor_sum / n);
+  // Well above the constant-B floor on average (measured 0.54 against 0.36).
+  EXPECT_GT(sum / n, floor_sum / n + 0.1);
 }
 
 TEST(Recognizer, ClearErrors) {
