@@ -194,8 +194,8 @@ constexpr std::array<const char*, static_cast<std::size_t>(Target::kCount)> kTar
     "eye_wide_l", "eye_wide_r", "squint_l", "squint_r", "blink_l", "blink_r",
     "look_up_l", "look_up_r", "look_down_l", "look_down_r", "look_left_l", "look_left_r", "look_right_l", "look_right_r"};
 
-// side: +1 the head's left (+x), -1 its right. `only_side` keeps an offset off the other half,
-// fading to nothing at the middle.
+// How much of a one-sided offset a point takes (side: +1 the head's left, +x; -1 its right):
+// all of it on that side, fading to nothing at the middle, none on the other half.
 float side_share(const vec3& p, float side) { return smoothstep(0.0f, 0.008f, side * p.x); }
 
 vec3 lid_target(const vec3& p, float side, float close, float lower_up) {
