@@ -9,9 +9,9 @@
 // detail. The ones that would tear or fold as plain offsets are turns instead: the jaw turns the
 // lower face about the hinge in front of the ears, and the lids turn about the eye's centre,
 // sliding over the eyeball as real lids do (a lid keeps its distance from the centre, so it
-// never goes into the eyeball), gathering onto a meeting line by a curve that keeps the points'
-// order (so the skin above stretches and nothing folds). Every other target is a smooth local
-// offset small against its radius, so nothing folds either.
+// never goes into the eyeball): each lid turns as a whole down to a meeting line and the skin
+// beyond it stretches, keeping the points' order, so nothing folds. Every other target is a
+// smooth local offset small against its radius, so nothing folds either.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -61,6 +61,12 @@ float gauss(const vec3& p, const vec3& c, const vec3& sigma) {
   return std::exp(-0.5f * glm::dot(q, q));
 }
 
+// The lids' rims, as angles above the eye's centre about its side axis, at x from the centre:
+// 18 degrees above and 22 below in the middle, crossing 14 mm out (closed beyond).
+float rim_spread(float x) { return std::min(x * x / (0.015f * 0.015f), 1.0f); }
+float upper_rim(float x) { return 0.31f - 0.36f * rim_spread(x); }
+float lower_rim(float x) { return -0.38f + 0.44f * rim_spread(x); }
+
 struct HeadField {
   // The head without its openings. Paired features are evaluated at |x|: exactly symmetric.
   float base(const vec3& p) const {
@@ -85,10 +91,8 @@ struct HeadField {
     const vec3 q = m - kEyeCentre;
     const float shell = std::abs(ellipsoid_distance(q, vec3(kSocketRadii.x + 0.0055f, kSocketRadii.y + 0.0026f, kSocketRadii.z + 0.0026f))) - 0.0018f;
     const float r = std::sqrt(q.y * q.y + q.z * q.z), e = std::atan2(q.y, q.z);
-    const float s = std::min(q.x * q.x / (0.015f * 0.015f), 1.0f);
-    const float upper_rim = 0.31f - 0.36f * s, lower_rim = -0.38f + 0.44f * s;  // crossing 14 mm out: closed beyond
-    const float upper = smooth_max(shell, r * std::sin(std::clamp(upper_rim - e, -1.5f, 1.5f)), 0.0015f);
-    const float lower = smooth_max(shell, r * std::sin(std::clamp(e - lower_rim, -1.5f, 1.5f)), 0.0015f);
+    const float upper = smooth_max(shell, r * std::sin(std::clamp(upper_rim(q.x) - e, -1.5f, 1.5f)), 0.0025f);
+    const float lower = smooth_max(shell, r * std::sin(std::clamp(e - lower_rim(q.x), -1.5f, 1.5f)), 0.0025f);
     return std::min(upper, lower);
   }
   static float upper_lip(const vec3& p) { return ellipsoid(p, {0, 0.104f, 0.088f}, {0.025f, 0.008f, 0.011f}); }
@@ -117,38 +121,44 @@ struct HeadField {
 
 // The lids of the left eye (q relative to its centre; the right eye is the mirror image). Lids
 // turn about the eye's side axis, so they keep their distance from the centre and slide over the
-// eyeball. Closing maps the angle from the meeting line (about the side axis) through a monotone
-// curve: everything within 36 degrees above it (35 below), wherever the rim lies in that range,
-// is gathered onto the line, and the skin beyond is stretched smoothly out to 56 (55) degrees,
-// where nothing moves. Keeping the points' order keeps the lid from folding. `close` in [0, 1]
-// closes both lids; negative values open the upper lid wider (up to 9 degrees); `lower_up`
-// raises the lower lid to the line.
+// eyeball. Closing turns each lid as a whole until its rim reaches the meeting line (5 degrees
+// below the centre in the middle, rising to where the rims cross at the corners), and the turn
+// fades out over the 34 degrees beyond the rim: the skin there stretches. The skin of the
+// corners, which lies between the rims' heights, is gathered towards the line (to 6% of its
+// height when shut) rather than torn apart by the two turns. Every angle keeps its order, so
+// nothing folds. In the middle the rims, rounded, go 3 degrees past the line and press together.
+// (Gathering the whole lid onto the line instead stretched the skin above it 5.6 times and
+// showed the rim's grid steps as streaks.)
+// `close` in [0, 1] closes the upper lid; negative values open it wider (up to 9 degrees);
+// `lower_up` raises the lower lid to the line.
 vec3 turn_lids(const vec3& q, float close, float lower_up) {
-  constexpr float kMeet = -0.087f;  // 5 degrees below the eye's centre
+  constexpr float kLowerShare = 0.425f;  // of the opening the lower lid covers
+  constexpr float kFade = 0.6f;          // 34 degrees
+  constexpr float kKeep = 0.06f;         // of the corners' skin between the rims
   const float r = std::sqrt(q.y * q.y + q.z * q.z);
   const float share = (1.0f - smoothstep(1.3f * kSocketRadii.y, 1.65f * kSocketRadii.y, r)) *
                       (1.0f - smoothstep(0.014f, 0.021f, std::abs(q.x)));
   if (share <= 0.0f) return q;
-  // Where an angle u from the line goes when closed: 2% of it up to `gathered`, then
-  // s^3 (3 - 2 s) over the rest of the span (slope 1 where it ends).
-  auto closed = [](float u, float gathered, float span) {
-    if (u <= gathered) return 0.02f * u;
-    const float s = (u - gathered) / (span - gathered), base = 0.02f * gathered;
-    return base + (span - base) * s * s * s * (3.0f - 2.0f * s);
+  const float opening = std::max(upper_rim(q.x) - lower_rim(q.x), 0.0f);
+  const float meet = lower_rim(q.x) + kLowerShare * opening;
+  // In the middle, where no skin joins the lids, a lid turns as a whole (its rounded rim, a little
+  // inside the nominal one, too); towards the corners, the skin between the rims is gathered.
+  const float middle = 1.0f - smoothstep(0.007f, 0.009f, std::abs(q.x));
+  const float press = 0.05f * middle;
+  // How far the lid's angle u from the line (rim at `rim`) turns towards it.
+  auto towards_line = [&](float u, float rim) {
+    if (rim <= 0.0f) return 0.0f;
+    const float travel = (1.0f - kKeep) * rim + press;
+    return u < rim ? travel * (middle + (1.0f - middle) * u / rim) : travel * (1.0f - smoothstep(rim, rim + kFade, u));
   };
   const float e = std::atan2(q.y, q.z);
   float turned = e;
-  if (e >= kMeet) {
-    constexpr float kGathered = 0.62f, kSpan = 0.98f;  // 36 and 56 degrees
-    const float u = e - kMeet;
-    if (u < kSpan) {
-      if (close >= 0.0f) turned = e + close * share * (closed(u, kGathered, kSpan) - u);
-      else turned = e - close * share * 0.157f * smoothstep(0.0f, 0.3f, u) * (1.0f - smoothstep(0.55f, kSpan, u));
-    }
+  if (e >= meet) {
+    const float u = e - meet;
+    if (close >= 0.0f) turned = e - close * share * towards_line(u, (1.0f - kLowerShare) * opening);
+    else turned = e - close * share * 0.157f * smoothstep(0.0f, 0.3f, u) * (1.0f - smoothstep(0.55f, 0.98f, u));
   } else {
-    constexpr float kGathered = 0.61f, kSpan = 0.96f;  // 35 and 55 degrees
-    const float u = kMeet - e;
-    if (u < kSpan) turned = e - lower_up * share * (closed(u, kGathered, kSpan) - u);
+    turned = e + lower_up * share * towards_line(meet - e, kLowerShare * opening);
   }
   return {q.x, r * std::sin(turned), r * std::cos(turned)};
 }

@@ -154,6 +154,39 @@ TEST(Head, BlinkShutsTheLidsOverTheEye) {
     }
 }
 
+// A blink turns each lid as a whole and stretches the skin beyond it. No skin triangle round the
+// eyes stretches to more than 2.5 times its area (a lid gathered onto its line stretched the skin
+// above it 5.6 times, drawing streaks), and away from the corners (whose skin is gathered
+// towards the line) none is squeezed under half its area or tilts by twice what the lid turns
+// (gathered, the lids tilted by up to 110 degrees and kept 2% of their area).
+TEST(Head, BlinkStretchesTheSkinWithoutCrushingOrFolding) {
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<vec3>& rest = mesh().positions;
+  const Submesh& skin = mesh().submeshes[0];
+  for (const float w : {0.5f, 1.0f}) {
+    const std::vector<vec3> shut = morphed({{"blink_l", w}, {"blink_r", w}});
+    float largest = 0.0f, smallest_middle = 1e9f, tilt_middle = 0.0f;
+    int moved = 0;
+    for (std::uint32_t i = skin.first_index; i + 2 < skin.first_index + skin.index_count; i += 3) {
+      const std::uint32_t a = mesh().indices[i], b = mesh().indices[i + 1], c = mesh().indices[i + 2];
+      if (glm::length(shut[a] - rest[a]) + glm::length(shut[b] - rest[b]) + glm::length(shut[c] - rest[c]) < 1e-4f) continue;
+      const vec3 centre = (rest[a] + rest[b] + rest[c]) / 3.0f;
+      const vec3 eye = glm::length(centre - l.eye_l) < glm::length(centre - l.eye_r) ? l.eye_l : l.eye_r;
+      ++moved;
+      const vec3 n0 = glm::cross(rest[b] - rest[a], rest[c] - rest[a]), n1 = glm::cross(shut[b] - shut[a], shut[c] - shut[a]);
+      const float ratio = glm::length(n1) / glm::length(n0);
+      largest = std::max(largest, ratio);
+      if (std::abs(centre.x - eye.x) > 0.007f) continue;
+      smallest_middle = std::min(smallest_middle, ratio);
+      tilt_middle = std::max(tilt_middle, std::acos(std::clamp(glm::dot(glm::normalize(n0), glm::normalize(n1)), -1.0f, 1.0f)));
+    }
+    EXPECT_GT(moved, 1000) << w;
+    EXPECT_LT(largest, 2.5f) << w;
+    EXPECT_GT(smallest_middle, 0.5f) << w;
+    EXPECT_LT(glm::degrees(tilt_middle), 50.0f) << w;  // the lids turn by up to 25 degrees
+  }
+}
+
 // The lids turn about the eye's centre: at any weight of the lid targets no skin near the
 // eye comes inside the eyeball (at partial weights a lid point moves on the chord of its turn,
 // a little nearer the centre than at either end).
