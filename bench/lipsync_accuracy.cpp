@@ -1,15 +1,17 @@
 // The lip-sync accuracy benchmark: the 50-sentence corpus (lipsync_corpus.h) spoken by several
 // espeak-ng voices, with ground truth from espeak's phoneme events (stop closures aligned to the
 // audio), scored per 10 ms speech frame against the same animation rules applied to the true
-// phones: accuracy, Cohen's kappa, +-40 ms accuracy, closed-lips hits on P/B/M, alignment
-// failures, and CPU seconds per second of audio (model loading counted apart). The constant-B
-// floor is printed beside every score.
+// phones: accuracy, Cohen's kappa, +-40 ms accuracy, closed-lips hits on P/B/M (and how many of
+// the output's closures are right), alignment failures, and CPU seconds per second of audio
+// (model loading counted apart), for each voice and pooled. The constant-B floor is printed
+// beside every score.
 //   build/bench/lipsync_accuracy [--sentences 50] [--voices en-us,en,...] [--json]
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <ctime>
 #include <cstdio>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -49,12 +51,13 @@ nlohmann::json report(const char* name, Pooled& p) {
   p.output = normalized(p.output);
   const Score s = score(p.truth, p.output);
   const Score floor = score(p.truth, constant_track(p.truth, MouthShape::kB));
-  std::printf("%-10s accuracy %.3f  kappa %.3f  +-40ms %.3f  closed lips %.3f (%d)  failures %d/%d  CPU %.3f s per audio s   "
+  std::printf("%-24s accuracy %.3f  kappa %.3f  +-40ms %.3f  closed lips %.3f (%d; %d shown, %.3f right)  failures %d/%d  CPU %.3f s per audio s   "
               "| floor (constant B): accuracy %.3f kappa %.3f +-40ms %.3f\n",
-              name, s.accuracy, s.kappa, s.tolerant_accuracy, s.closed_lips_hit, s.closed_lips, p.failures, p.sentences, p.cpu_s / p.audio_s,
-              floor.accuracy, floor.kappa, floor.tolerant_accuracy);
+              name, s.accuracy, s.kappa, s.tolerant_accuracy, s.closed_lips_hit, s.closed_lips, s.closures_shown, s.closures_right, p.failures,
+              p.sentences, p.cpu_s / p.audio_s, floor.accuracy, floor.kappa, floor.tolerant_accuracy);
   return {{"accuracy", s.accuracy},      {"kappa", s.kappa},         {"tolerant_accuracy", s.tolerant_accuracy},
-          {"closed_lips_hit", s.closed_lips_hit}, {"closed_lips", s.closed_lips}, {"frames", s.frames},
+          {"closed_lips_hit", s.closed_lips_hit}, {"closed_lips", s.closed_lips}, {"closures_shown", s.closures_shown},
+          {"closures_right", s.closures_right}, {"frames", s.frames},
           {"alignment_failures", p.failures}, {"sentences", p.sentences}, {"cpu_per_audio_s", p.cpu_s / p.audio_s},
           {"floor_accuracy", floor.accuracy}, {"floor_kappa", floor.kappa}, {"floor_tolerant_accuracy", floor.tolerant_accuracy}};
 }
@@ -86,6 +89,7 @@ int main(int argc, char** argv) {
   const double load_s = cpu_seconds() - load_start;
 
   Pooled aligned, recognized, amplitude;
+  std::map<std::string, std::pair<Pooled, Pooled>> per_voice;  // aligned, recognized
   std::vector<std::string> voice_list;
   for (std::stringstream ss(voices); ss.good();) {
     std::string v;
@@ -105,17 +109,22 @@ int main(int argc, char** argv) {
       const double duration = spoken->audio.duration_s();
       const MouthTrack truth = animate(spoken->phones, duration);
       // One method on this utterance: timed, scored; a failure scores as silence.
-      const auto run = [&](Pooled& into, auto&& method) {
+      const auto run = [&](Pooled& into, Pooled& voice_into, auto&& method) {
         const double t0 = cpu_seconds();
         auto phones = method();
-        into.cpu_s += cpu_seconds() - t0;
-        ++into.sentences;
-        if (!phones) ++into.failures;
-        into.add(truth, phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX));
-        into.audio_s += duration;
+        const double cpu = cpu_seconds() - t0;
+        const MouthTrack output = phones ? animate(*phones, duration) : constant_track(truth, MouthShape::kX);
+        for (Pooled* p : {&into, &voice_into}) {
+          p->cpu_s += cpu;
+          ++p->sentences;
+          if (!phones) ++p->failures;
+          p->add(truth, output);
+          p->audio_s += duration;
+        }
       };
-      run(aligned, [&] { return recognizer->align(spoken->audio, text); });
-      run(recognized, [&] { return recognizer->recognize(spoken->audio); });
+      auto& [voice_aligned, voice_recognized] = per_voice[voice];
+      run(aligned, voice_aligned, [&] { return recognizer->align(spoken->audio, text); });
+      run(recognized, voice_recognized, [&] { return recognizer->recognize(spoken->audio); });
       {
         const double t0 = cpu_seconds();
         const MouthTrack track = amplitude_track(spoken->audio);
@@ -131,6 +140,14 @@ int main(int argc, char** argv) {
   std::printf("%d sentences x %zu voices (%s), %.1f s of speech; models loaded in %.2f s CPU\n", sentences, voice_list.size(), voices.c_str(),
               aligned.audio_s, load_s);
   nlohmann::json out;
+  // Each voice apart: the en-us model and CMUdict are American, and the other accents score lower.
+  if (voice_list.size() > 1)
+    for (const std::string& voice : voice_list) {
+      auto& [a, r] = per_voice[voice];
+      const std::string name_a = "  " + voice + " aligned", name_r = "  " + voice + " recognized";
+      out["per_voice"][voice]["with_transcript"] = report(name_a.c_str(), a);
+      out["per_voice"][voice]["without_transcript"] = report(name_r.c_str(), r);
+    }
   out["with_transcript"] = report("aligned", aligned);
   out["without_transcript"] = report("recognized", recognized);
   out["amplitude"] = report("amplitude", amplitude);

@@ -51,6 +51,17 @@ Score score(const MouthTrack& truth, const MouthTrack& output, const ScoreOption
       }
   }
   s.closed_lips_hit = s.closed_lips > 0 ? double(hit) / s.closed_lips : 1.0;
+  int right_closures = 0;
+  for (const MouthCue& d : output.cues) {
+    if (d.shape != MouthShape::kA) continue;
+    ++s.closures_shown;
+    for (const MouthCue& c : truth.cues)
+      if (c.shape == MouthShape::kA && c.start_s - o.closed_window_s < d.end_s && c.end_s + o.closed_window_s > d.start_s) {
+        ++right_closures;
+        break;
+      }
+  }
+  s.closures_right = s.closures_shown > 0 ? double(right_closures) / s.closures_shown : 1.0;
   return s;
 }
 

@@ -97,7 +97,8 @@ std::vector<TimedPhone> segments(ps_decoder_t* ps, double duration, const std::u
   return out;
 }
 
-// One place in an alignment grammar: phone chains with their prior probabilities.
+// One place in an alignment grammar: phone chains with their prior probabilities (an empty
+// chain: the place may be skipped).
 using Slot = std::vector<std::pair<std::vector<Phone>, double>>;
 
 bool has_closure(Phone p) {
@@ -173,6 +174,16 @@ Slot realign_slot(Phone p) {
     return slot;
   }
   return {{{p}, 1.0}};
+}
+
+// Between two heard vowels: a closure the recognizer may have missed (two vowels in a row are
+// rarer than a consonant between them), kept where the audio fits one. On the corpus this hits
+// 5-6 points more of the closed lips (0.42 -> 0.48 and 0.39 -> 0.45 on either half) at the same
+// frame accuracy; anywhere between phones it hits 22 more but adds closures where there are
+// none (0.49 of them right rather than 0.66) and costs 2 points of accuracy.
+Slot missed_closure_slot() {
+  constexpr double kPrior = 0.05;
+  return {{{}, 1.0 - kPrior}, {{Phone::kP}, kPrior / 3}, {{Phone::kB}, kPrior / 3}, {{Phone::kM}, kPrior / 3}};
 }
 
 }  // namespace
@@ -251,7 +262,7 @@ struct Recognizer::Impl {
     ANIMA_CHECK(start_aligner());
     int states = int(slots.size()) + 1;
     for (const Slot& slot : slots)
-      for (const auto& choice : slot) states += int(choice.first.size()) - 1;
+      for (const auto& choice : slot) states += std::max(0, int(choice.first.size()) - 1);
     logmath_t* lmath = ps_get_logmath(aligner);
     fsg_model_t* fsg = fsg_model_init("transcript", lmath, 1.0f, states);
     fsg->start_state = 0;
@@ -259,6 +270,10 @@ struct Recognizer::Impl {
     int next_state = int(slots.size()) + 1;
     for (std::size_t i = 0; i < slots.size(); ++i)
       for (const auto& [chain, prior] : slots[i]) {
+        if (chain.empty()) {
+          fsg_model_null_trans_add(fsg, int(i), int(i + 1), logmath_log(lmath, prior));
+          continue;
+        }
         int from = int(i);
         for (std::size_t k = 0; k < chain.size(); ++k) {
           const int to = k + 1 == chain.size() ? int(i + 1) : next_state++;
@@ -337,8 +352,13 @@ Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const 
   std::vector<TimedPhone> heard = segments(impl_->phones, a16.duration_s(), nullptr);
   if (impl_->options.realign) {
     std::vector<Slot> slots;
-    for (const TimedPhone& p : heard)
-      if (p.phone != Phone::kSilence) slots.push_back(realign_slot(p.phone));
+    Phone last = Phone::kSilence;
+    for (const TimedPhone& p : heard) {
+      if (p.phone == Phone::kSilence) continue;
+      if (is_vowel(last) && is_vowel(p.phone)) slots.push_back(missed_closure_slot());
+      slots.push_back(realign_slot(p.phone));
+      last = p.phone;
+    }
     if (!slots.empty())
       if (auto aligned = impl_->align_slots(a16, slots, part(0.5))) return aligned;
     if (progress) progress(1.0);

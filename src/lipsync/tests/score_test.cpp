@@ -40,6 +40,20 @@ TEST(Score, IdenticalTracksScoreOne) {
   EXPECT_DOUBLE_EQ(s.tolerant_accuracy, 1.0);
   EXPECT_EQ(s.closed_lips, 1);
   EXPECT_DOUBLE_EQ(s.closed_lips_hit, 1.0);
+  EXPECT_EQ(s.closures_shown, 1);
+  EXPECT_DOUBLE_EQ(s.closures_right, 1.0);
+}
+
+TEST(Score, ClosuresWhereTheSpeechHasNoneAreCounted) {
+  // The truth's one closure is at 0.6-0.7 s; the output adds one in the last B (1.1-1.15 s) and
+  // one just outside the true one's 20 ms window (0.73-0.76 s).
+  const MouthTrack out = track({{S::kX, 0.2}, {S::kB, 0.2}, {S::kD, 0.2}, {S::kA, 0.1}, {S::kC, 0.03}, {S::kA, 0.03}, {S::kC, 0.14},
+                                {S::kB, 0.2}, {S::kA, 0.05}, {S::kB, 0.05}, {S::kX, 0.2}});
+  const Score s = score(kTruth, out);
+  EXPECT_EQ(s.closures_shown, 3);
+  EXPECT_NEAR(s.closures_right, 1.0 / 3.0, 1e-9);
+  EXPECT_DOUBLE_EQ(s.closed_lips_hit, 1.0);  // the true one is still shown
+  EXPECT_DOUBLE_EQ(score(kTruth, constant_track(kTruth, S::kB)).closures_right, 1.0);  // none shown: none wrong
 }
 
 TEST(Score, ShiftedTracksLoseExactlyTheShiftedFrames) {
@@ -57,6 +71,7 @@ TEST(Score, ShiftedTracksLoseExactlyTheShiftedFrames) {
   EXPECT_DOUBLE_EQ(very_late.closed_lips_hit, 1.0);
   const Score missed = score(kTruth, shifted(kTruth, 0.13));
   EXPECT_DOUBLE_EQ(missed.closed_lips_hit, 0.0);
+  EXPECT_DOUBLE_EQ(missed.closures_right, 0.0);
 }
 
 TEST(Score, ConstantShapesHaveNoAgreementBeyondChance) {

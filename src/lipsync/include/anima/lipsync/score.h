@@ -2,8 +2,9 @@
 // Scoring a mouth-shape track against ground truth, per 10 ms frame of speech (frames whose true
 // shape is not the rest shape X): how often the shape is right, Cohen's kappa (agreement beyond
 // what the two tracks' shape frequencies give by chance), how often it is right within +-40 ms
-// (timing slack a viewer does not see), and how many of the true closed-lip moments (P/B/M:
-// shape A) the output shows closed lips for, within +-20 ms.
+// (timing slack a viewer does not see), how many of the true closed-lip moments (P/B/M:
+// shape A) the output shows closed lips for, within +-20 ms, and how many of the output's
+// closures are near a true one (the others shut the mouth where the speech does not).
 #include "anima/lipsync/mouth.h"
 
 namespace anima::lipsync {
@@ -21,6 +22,8 @@ struct Score {
   double tolerant_accuracy = 0.0; // the output's shape is the truth's somewhere within the tolerance
   int closed_lips = 0;            // true A cues
   double closed_lips_hit = 0.0;   // the share of them the output shows (1 when there are none)
+  int closures_shown = 0;         // output A cues
+  double closures_right = 0.0;    // the share of them within the window of a true A (1 when none)
 };
 
 Score score(const MouthTrack& truth, const MouthTrack& output, const ScoreOptions& options = {});
