@@ -498,6 +498,14 @@ Result<Asset> make_head(const HeadOptions& options) {
   // triangles there whose winding can not be told.
   const float half_width = std::ceil(0.095f / h) * h;
   mesh_field(field, vec3(-half_width, -0.0047f, -0.11f), vec3(half_width, 0.29f, 0.125f), h, pos, skin_idx, 8);
+  // The lids' rims and thickness (3.6 mm) and the slit between the lips (2.4 mm) are the grid's
+  // size: halve the triangles round the eyes and the mouth's opening.
+  refine(field, pos, skin_idx, h, [](const vec3& c) {
+    const vec3 q(std::abs(c.x) - kEyeCentre.x, c.y - kEyeCentre.y, c.z - kEyeCentre.z);
+    const bool eye = glm::length(q) < 0.024f && q.z > -0.004f;
+    const bool mouth = std::abs(c.x) < kMouthCornerX + 0.008f && std::abs(c.y - kSlitY) < 0.008f && c.z > 0.07f;
+    return eye || mouth;
+  }, 6);
   const std::size_t skin_vertices = pos.size();
   std::vector<vec4> colours;
   colours.reserve(skin_vertices);

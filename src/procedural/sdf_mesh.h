@@ -126,8 +126,10 @@ struct Polygoniser {
 // Marching tetrahedra leaves many slivers. A few rounds of moving each vertex towards the mean
 // of its neighbours and projecting it back onto the surface (one Newton step along the field
 // gradient) even out the triangles without changing the shape or the connectivity.
+// `only`, when given, names the vertices that may move (one flag per vertex).
 template <class Field>
-void relax(const Field& body, std::vector<vec3>& positions, const std::vector<std::uint32_t>& indices, float h, int iterations = 3) {
+void relax(const Field& body, std::vector<vec3>& positions, const std::vector<std::uint32_t>& indices, float h, int iterations = 3,
+           const std::vector<char>* only = nullptr) {
   const std::size_t n = positions.size();
   std::vector<std::uint32_t> start(n + 1, 0), neighbours;
   for (std::uint32_t i : indices) start[i + 1] += 2;
@@ -144,6 +146,10 @@ void relax(const Field& body, std::vector<vec3>& positions, const std::vector<st
   std::vector<vec3> next(n);
   for (int iteration = 0; iteration < iterations; ++iteration) {
     for (std::size_t v = 0; v < n; ++v) {
+      if (only && !(*only)[v]) {
+        next[v] = positions[v];
+        continue;
+      }
       vec3 mean(0.0f);
       for (std::uint32_t k = start[v]; k < start[v + 1]; ++k) mean += positions[neighbours[k]];
       const auto count = static_cast<float>(start[v + 1] - start[v]);
@@ -155,6 +161,68 @@ void relax(const Field& body, std::vector<vec3>& positions, const std::vector<st
     }
     positions.swap(next);
   }
+}
+
+// Finer triangles where the field has features smaller than the grid (a lid's rim): every
+// triangle whose centre `select` picks is split into four at its edges' middles, put back on the
+// surface; a neighbour sharing one split edge is split in two, one sharing more in four too, so
+// the mesh stays closed. The new region is then relaxed at half the cell.
+template <class Field, class Select>
+void refine(const Field& field, std::vector<vec3>& positions, std::vector<std::uint32_t>& indices, float h, Select&& select,
+            int relax_iterations = 3) {
+  const std::size_t triangles = indices.size() / 3;
+  auto key = [](std::uint32_t a, std::uint32_t b) { return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
+  std::vector<char> split(triangles, 0);
+  std::unordered_map<std::uint64_t, std::uint32_t> middle;  // split edge -> its new vertex
+  auto mark = [&](std::size_t t) {
+    split[t] = 1;
+    for (int e = 0; e < 3; ++e) middle.emplace(key(indices[3 * t + std::size_t(e)], indices[3 * t + std::size_t((e + 1) % 3)]), 0u);
+  };
+  for (std::size_t t = 0; t < triangles; ++t) {
+    const vec3 c = (positions[indices[3 * t]] + positions[indices[3 * t + 1]] + positions[indices[3 * t + 2]]) / 3.0f;
+    if (select(c)) mark(t);
+  }
+  auto split_edges = [&](std::size_t t) {
+    int n = 0;
+    for (int e = 0; e < 3; ++e) n += middle.count(key(indices[3 * t + std::size_t(e)], indices[3 * t + std::size_t((e + 1) % 3)])) > 0;
+    return n;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (std::size_t t = 0; t < triangles; ++t)
+      if (!split[t] && split_edges(t) >= 2) mark(t), changed = true;
+  }
+  std::vector<char> moving(positions.size(), 0);
+  for (auto& [edge, vertex] : middle) {
+    const auto a = std::uint32_t(edge >> 32), b = std::uint32_t(edge & 0xffffffffu);
+    vec3 m = 0.5f * (positions[a] + positions[b]);
+    for (int k = 0; k < 3; ++k) m -= std::clamp(field.distance(m), -0.25f * h, 0.25f * h) * field.gradient(m, 0.1f * h);
+    vertex = std::uint32_t(positions.size());
+    positions.push_back(m);
+    moving[a] = moving[b] = 1;
+  }
+  moving.resize(positions.size(), 1);
+  std::vector<std::uint32_t> out;
+  out.reserve(indices.size() + 9 * middle.size());
+  for (std::size_t t = 0; t < triangles; ++t) {
+    const std::array<std::uint32_t, 3> v{indices[3 * t], indices[3 * t + 1], indices[3 * t + 2]};
+    if (split[t]) {
+      const std::uint32_t ab = middle.at(key(v[0], v[1])), bc = middle.at(key(v[1], v[2])), ca = middle.at(key(v[2], v[0]));
+      out.insert(out.end(), {v[0], ab, ca, ab, v[1], bc, ca, bc, v[2], ab, bc, ca});
+      continue;
+    }
+    bool done = false;
+    for (int e = 0; e < 3 && !done; ++e) {
+      const std::uint32_t a = v[std::size_t(e)], b = v[std::size_t((e + 1) % 3)], c = v[std::size_t((e + 2) % 3)];
+      if (const auto f = middle.find(key(a, b)); f != middle.end()) {
+        out.insert(out.end(), {a, f->second, c, f->second, b, c});
+        done = true;
+      }
+    }
+    if (!done) out.insert(out.end(), v.begin(), v.end());
+  }
+  indices = std::move(out);
+  relax(field, positions, indices, 0.5f * h, relax_iterations, &moving);
 }
 
 // Samples `field` on a grid of cell `h` covering [lo, hi] with two cells of margin (lo.x and

@@ -22,7 +22,7 @@
 namespace anima::procedural {
 
 struct HeadOptions {
-  int mesh_detail = 2;  // grid cell 4 / 2.5 / 1.8 mm at 1 / 2 / 3 (about 12k / 33k / 64k skin triangles)
+  int mesh_detail = 2;  // grid cell 4 / 3 / 2.2 mm at 1 / 2 / 3 (about 108k / 191k / 352k triangles)
 };
 
 Status validate(const HeadOptions& options);
