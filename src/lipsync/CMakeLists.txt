@@ -1,10 +1,10 @@
 # Lip-sync: mouth-shape tracks (Rhubarb's formats), the phone-to-shape animation rules, visemes,
-# the amplitude fallback and the accuracy scoring, on samples in memory: no audio library (the
+# the amplitude fallback, stops' release bursts and the accuracy scoring, on samples in memory: no audio library (the
 # face rig uses it). Audio files are lipsync_audio's.
-anima_add_module(lipsync SOURCES mouth.cpp phones.cpp score.cpp amplitude.cpp visemes.cpp
+anima_add_module(lipsync SOURCES mouth.cpp phones.cpp score.cpp amplitude.cpp visemes.cpp burst.cpp
   PUBLIC_DEPS anima::core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
-anima_add_test(lipsync_test SOURCES tests/mouth_test.cpp tests/phones_test.cpp tests/score_test.cpp tests/visemes_test.cpp
+anima_add_test(lipsync_test SOURCES tests/mouth_test.cpp tests/phones_test.cpp tests/score_test.cpp tests/visemes_test.cpp tests/burst_test.cpp
   DEPS anima::lipsync nlohmann_json::nlohmann_json)
 
 # Audio files: reading (libsndfile), writing, resampling (libsamplerate).

@@ -17,6 +17,7 @@
 #include <unordered_map>
 
 #include "anima/lipsync/audio_io.h"
+#include "anima/lipsync/burst.h"
 #include "anima/lipsync/espeak.h"
 
 namespace anima::lipsync {
@@ -184,6 +185,18 @@ Slot realign_slot(Phone p) {
 Slot missed_closure_slot() {
   constexpr double kPrior = 0.05;
   return {{{}, 1.0 - kPrior}, {{Phone::kP}, kPrior / 3}, {{Phone::kB}, kPrior / 3}, {{Phone::kM}, kPrior / 3}};
+}
+
+// A voiceless stop's place from its burst's centre of gravity (see RecognizerOptions): a P below
+// 2.3 kHz; a P above it becomes K, or T above 3.3 kHz; a K or T stays (velars before front vowels
+// and alveolars both run high). On the corpus without a transcript: closed lips 0.475 -> 0.646,
+// 0.633 -> 0.669 of the closures shown right, frame accuracy 0.570 -> 0.587 (sentences 0-24;
+// 25-49: 0.454 -> 0.639, 0.574 -> 0.633, 0.561 -> 0.577). K/T to P alone: 0.657, 0.651, 0.584.
+Phone place_from_burst(Phone heard, double centroid_hz) {
+  if (centroid_hz <= 0.0) return heard;  // no burst heard
+  if (centroid_hz < 2300.0) return Phone::kP;
+  if (heard == Phone::kP) return centroid_hz < 3300.0 ? Phone::kK : Phone::kT;
+  return heard;
 }
 
 }  // namespace
@@ -360,7 +373,12 @@ Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const 
       last = p.phone;
     }
     if (!slots.empty())
-      if (auto aligned = impl_->align_slots(a16, slots, part(0.5))) return aligned;
+      if (auto aligned = impl_->align_slots(a16, slots, part(0.5))) {
+        if (impl_->options.place_from_bursts)
+          for (TimedPhone& p : *aligned)
+            if (p.phone == Phone::kP || p.phone == Phone::kT || p.phone == Phone::kK) p.phone = place_from_burst(p.phone, burst_centroid_hz(a16, p.start_s, p.end_s));
+        return aligned;
+      }
     if (progress) progress(1.0);
   }
   return heard;

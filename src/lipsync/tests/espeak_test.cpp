@@ -5,6 +5,7 @@
 #include <cmath>
 #include <set>
 
+#include "anima/lipsync/burst.h"
 #include "anima/lipsync/espeak.h"
 
 namespace {
@@ -88,3 +89,29 @@ TEST(Espeak, StopClosuresAreWhereTheAudioIsSilent) {
 }
 
 }  // namespace
+
+// The recognizer tells a voiceless stop's place from its burst (RecognizerOptions::
+// place_from_bursts): in espeak's voices a P's burst centres under 2.3 kHz, a K's between 2.3
+// and 3.3, a T's above.
+TEST(Espeak, StopBurstsSitWhereTheirPlaceSays) {
+  for (const char* voice : {"en-us", "en"}) {
+    auto s = speak("A pie, a tie, a kite. Happy, hat, hack. Paper, taper, caper.", {voice});
+    ASSERT_TRUE(s.has_value()) << s.error().message();
+    int counted[3] = {0, 0, 0};
+    for (const TimedPhone& p : s->phones) {
+      const double hz = p.phone == Phone::kP || p.phone == Phone::kT || p.phone == Phone::kK ? burst_centroid_hz(s->audio, p.start_s, p.end_s) : 0.0;
+      if (p.phone == Phone::kP) {
+        EXPECT_LT(hz, 2300.0) << voice << " P at " << p.start_s;
+        ++counted[0];
+      } else if (p.phone == Phone::kK) {
+        EXPECT_GT(hz, 2300.0) << voice << " K at " << p.start_s;
+        EXPECT_LT(hz, 3300.0) << voice << " K at " << p.start_s;
+        ++counted[1];
+      } else if (p.phone == Phone::kT) {
+        EXPECT_GT(hz, 3300.0) << voice << " T at " << p.start_s;
+        ++counted[2];
+      }
+    }
+    for (const int c : counted) EXPECT_GE(c, 3) << voice;
+  }
+}

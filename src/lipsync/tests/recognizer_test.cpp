@@ -65,7 +65,7 @@ TEST(Recognizer, AlignmentPutsTheShapesWhereTheyAre) {
 }
 
 TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
-  double sum = 0.0, floor_sum = 0.0;
+  double sum = 0.0, floor_sum = 0.0, closed_sum = 0.0;
   int n = 0;
   for (const char* text : kSentences) {
     auto s = speak(text);
@@ -84,10 +84,14 @@ TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
                 sc.closed_lips_hit, floor.accuracy, text);
     sum += sc.accuracy;
     floor_sum += floor.accuracy;
+    closed_sum += sc.closed_lips_hit;
     ++n;
   }
-  // Well above the constant-B floor on average (measured 0.54 against 0.36).
+  // Well above the constant-B floor on average (measured 0.59 against 0.36), and most closed
+  // lips shown (measured 0.55; 0.29 before the closures between heard vowels and the stops'
+  // places from their bursts).
   EXPECT_GT(sum / n, floor_sum / n + 0.1);
+  EXPECT_GT(closed_sum / n, 0.4);
 }
 
 TEST(Recognizer, ClearErrors) {

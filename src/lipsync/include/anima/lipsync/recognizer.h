@@ -29,6 +29,12 @@ struct RecognizerOptions {
   // Re-align the recognized phones with the aligner (5 ms frames, triphones, the pause and
   // closure corrections), each stop, nasal and F/V free to change its place of articulation.
   bool realign = true;
+  // Then each voiceless stop's place from its release burst's spectral centre of gravity (lips:
+  // low, under 2.3 kHz; velum: mid; teeth ridge: high, over 3.3 kHz), the recognizer's commonest
+  // miss of closed lips being a P heard as K or T. The thresholds lie between the places' ranges
+  // in espeak-ng's speech (P 1.4-2.3 kHz, K 2.5-2.8, T 3.8-5.2 for 80% of each); recorded
+  // speech overlaps more.
+  bool place_from_bursts = true;
 };
 
 // Called with the share of the audio done, 0..1.
