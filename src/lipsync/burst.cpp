@@ -8,7 +8,10 @@ namespace anima::lipsync {
 
 double burst_centroid_hz(const Audio& a, double start_s, double end_s) {
   const int rate = a.sample_rate, n = static_cast<int>(a.samples.size());
-  if (rate <= 0 || n == 0 || !(end_s >= start_s)) return 0.0;
+  if (rate <= 0 || n == 0 || !std::isfinite(start_s) || !std::isfinite(end_s) || end_s < start_s) return 0.0;
+  start_s = std::max(start_s, 0.0);
+  end_s = std::min(end_s, a.duration_s());
+  if (start_s >= a.duration_s()) return 0.0;
   // Level in dB over 5 ms from t.
   const int level_window = std::max(1, rate / 200);
   auto level = [&](double t) {

@@ -37,8 +37,11 @@ TEST(Burst, SilenceAndBadInputGiveZero) {
   EXPECT_EQ(burst_centroid_hz(quiet, 0.05, 0.1), 0.0);
   EXPECT_EQ(burst_centroid_hz(Audio{}, 0.0, 0.1), 0.0);
   EXPECT_EQ(burst_centroid_hz(stop(1000.0), 0.1, 0.05), 0.0);  // ends before it starts
-  // Past the end of the sound: nothing to read, no crash.
+  // Past the end of the sound: nothing to read, no crash; spans without an end stay bounded.
   EXPECT_EQ(burst_centroid_hz(stop(1000.0), 5.0, 5.1), 0.0);
+  EXPECT_EQ(burst_centroid_hz(stop(1000.0), std::nan(""), 0.1), 0.0);
+  EXPECT_EQ(burst_centroid_hz(stop(1000.0), 0.0, INFINITY), 0.0);
+  EXPECT_NEAR(burst_centroid_hz(stop(1000.0), -1.0, 0.08), 1000.0, 50.0);
 }
 
 }  // namespace

@@ -7,8 +7,8 @@
 namespace anima::lipsync {
 
 // The spectral centre of gravity, 500-8000 Hz, of the 15 ms after the sharpest rise in energy
-// between start_s and 10 ms past end_s (a stop's closure then its release). 0 when that stretch
-// has no sound.
+// between start_s and 10 ms past end_s (a stop's closure then its release), both clamped to the
+// audio. 0 when that stretch has no sound or the span is empty or not finite.
 double burst_centroid_hz(const Audio& audio, double start_s, double end_s);
 
 }  // namespace anima::lipsync
