@@ -95,7 +95,7 @@ TEST(Espeak, StopClosuresAreWhereTheAudioIsSilent) {
 // and 3.3, a T's above.
 TEST(Espeak, StopBurstsSitWhereTheirPlaceSays) {
   for (const char* voice : {"en-us", "en"}) {
-    auto s = speak("A pie, a tie, a kite. Happy, hat, hack. Paper, taper, caper.", {voice});
+    auto s = speak("A pie, a tie, a kite. Happy, hat, tack. Paper, taper, caper.", {voice});
     ASSERT_TRUE(s.has_value()) << s.error().message();
     int counted[3] = {0, 0, 0};
     for (const TimedPhone& p : s->phones) {
