@@ -4,6 +4,9 @@
 #include "anima/lipsync/recognizer.h"
 
 #include <pocketsphinx.h>
+#include <sphinxbase/cmn.h>
+#include <sphinxbase/fe.h>
+#include <sphinxbase/feat.h>
 #include <sphinxbase/fsg_model.h>
 #include <sphinxbase/logmath.h>
 #include <unistd.h>
@@ -53,8 +56,59 @@ std::vector<short> pcm16(const Audio& audio) {
   return out;
 }
 
+// Makes a decode depend on this utterance alone. pocketsphinx carries state from one utterance
+// to the next: the live cepstral mean (on the first utterance, the model's default), the noise
+// statistics and the frame count. So the first second of speech was heard through the last
+// utterance's mean, and the same audio aligned after another one came out differently. The
+// stream is restarted and the live mean set to this utterance's own (from a pass of the front
+// end alone, a few percent of the decoding's CPU); the noise statistics are reset again so that
+// the decode starts where the pass did. On the corpus: aligned 0.844 -> 0.851 frame accuracy
+// (+-40 ms 0.929 -> 0.933), recognized 0.583 -> 0.591. A batch mean over the whole utterance
+// (-cmn batch) did not help (0.844).
+void start_stream_from(ps_decoder_t* ps, const std::vector<short>& pcm) {
+  ps_start_stream(ps);
+  fe_t* fe = ps_get_fe(ps);
+  feat_t* feat = ps_get_feat(ps);
+  if (!fe || !feat || feat->cmn == CMN_NONE || !feat->cmn_struct || pcm.empty()) return;
+  // The model asks for a batch mean, which pocketsphinx turns into a live one at the first block
+  // of audio it is given: that switch is made here, before the mean is set.
+  feat->cmn = CMN_LIVE;
+  const int size = fe_get_output_size(fe);
+  if (size != feat->cmn_struct->veclen) return;
+  constexpr int kFrames = 64;
+  std::vector<mfcc_t> block(std::size_t(kFrames * size));
+  std::vector<mfcc_t*> rows(kFrames);
+  for (int i = 0; i < kFrames; ++i) rows[std::size_t(i)] = block.data() + std::size_t(i * size);
+  std::vector<double> sum(static_cast<std::size_t>(size), 0.0);
+  long frames = 0;
+  auto add = [&](int n) {
+    for (int f = 0; f < n; ++f)
+      for (int k = 0; k < size; ++k) sum[std::size_t(k)] += double(MFCC2FLOAT(rows[std::size_t(f)][k]));
+    frames += n;
+  };
+  if (fe_start_utt(fe) < 0) return;
+  const int16* at = pcm.data();
+  std::size_t left = pcm.size();
+  while (left > 0) {
+    int32 n = kFrames;
+    const std::size_t before = left;
+    if (fe_process_frames(fe, &at, &left, rows.data(), &n, nullptr) < 0) return;
+    add(n);
+    if (n == 0 && left == before) break;
+  }
+  int32 n = 0;
+  fe_end_utt(fe, rows[0], &n);
+  add(std::min<int>(n, 1));
+  fe_start_stream(fe);
+  if (frames == 0) return;
+  std::vector<mfcc_t> mean(static_cast<std::size_t>(size));
+  for (int k = 0; k < size; ++k) mean[std::size_t(k)] = FLOAT2MFCC(sum[std::size_t(k)] / double(frames));
+  cmn_live_set(feat->cmn_struct, mean.data());
+}
+
 // Runs one utterance through a decoder in quarter-second blocks, reporting progress.
 Status decode(ps_decoder_t* ps, const std::vector<short>& pcm, const Progress& progress) {
+  start_stream_from(ps, pcm);
   if (ps_start_utt(ps) < 0) return make_error("pocketsphinx could not start decoding");
   constexpr std::size_t kBlock = 4000;  // 0.25 s at 16 kHz
   for (std::size_t at = 0; at < pcm.size(); at += kBlock) {
@@ -67,9 +121,9 @@ Status decode(ps_decoder_t* ps, const std::vector<short>& pcm, const Progress& p
 }
 
 // Segments as phones; frames are `frame` s (10 ms; the aligner's 5 ms). Fillers (+NSN+, <sil>)
-// are silence. Debian's pocketsphinx numbers the searches' frames on from earlier utterances (the
-// second one of 121 frames starts at 111, the third at 232): frames count from the first
-// segment's, which covers the utterance's first frame.
+// are silence. Frames count from the first segment's, which covers the utterance's first frame
+// (without the stream restarted, Debian's pocketsphinx numbered them on from earlier utterances:
+// the second one of 121 frames started at 111, the third at 232).
 std::vector<TimedPhone> segments(ps_decoder_t* ps, double duration, const std::unordered_map<std::string, Phone>* words, double frame = 0.01) {
   const double boundary = 0.0128 - 0.5 * frame;
   std::vector<TimedPhone> out;

@@ -94,6 +94,31 @@ TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
   EXPECT_GT(closed_sum / n, 0.4);
 }
 
+// pocketsphinx keeps state from one utterance to the next (the cepstral mean, the noise
+// statistics): the recognizer restarts it, so that audio gives the same phones whatever was
+// decoded before. Without that, the second alignment here moved boundaries by 5-10 ms.
+TEST(Recognizer, ResultsDoNotDependOnWhatWasDecodedBefore) {
+  auto first = speak(kSentences[0], {"en-us"});
+  auto other = speak(kSentences[1], {"en-029"});
+  ASSERT_TRUE(first.has_value() && other.has_value());
+  auto same = [](const std::vector<TimedPhone>& a, const std::vector<TimedPhone>& b) {
+    if (a.size() != b.size()) return false;
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i].phone != b[i].phone || a[i].start_s != b[i].start_s || a[i].end_s != b[i].end_s) return false;
+    return true;
+  };
+  const auto aligned = recognizer().align(first->audio, kSentences[0]);
+  const auto heard = recognizer().recognize(first->audio);
+  ASSERT_TRUE(aligned.has_value() && heard.has_value());
+  ASSERT_TRUE(recognizer().align(other->audio, kSentences[1]).has_value());
+  ASSERT_TRUE(recognizer().recognize(other->audio).has_value());
+  const auto aligned_again = recognizer().align(first->audio, kSentences[0]);
+  const auto heard_again = recognizer().recognize(first->audio);
+  ASSERT_TRUE(aligned_again.has_value() && heard_again.has_value());
+  EXPECT_TRUE(same(*aligned, *aligned_again));
+  EXPECT_TRUE(same(*heard, *heard_again));
+}
+
 TEST(Recognizer, ClearErrors) {
   RecognizerOptions o;
   o.model_dir = "/nonexistent/model";
