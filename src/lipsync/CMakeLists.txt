@@ -25,6 +25,6 @@ find_path(POCKETSPHINX_INCLUDE_DIR pocketsphinx.h PATH_SUFFIXES pocketsphinx REQ
 find_path(SPHINXBASE_INCLUDE_DIR sphinxbase/fsg_model.h PATHS /usr/include/x86_64-linux-gnu REQUIRED)
 find_library(POCKETSPHINX_LIBRARY pocketsphinx REQUIRED)
 find_library(SPHINXBASE_LIBRARY sphinxbase REQUIRED)
-anima_add_module(lipsync_sphinx SOURCES sphinx/recognizer.cpp sphinx/lipsync.cpp PUBLIC_DEPS anima::lipsync_audio PRIVATE_DEPS anima::lipsync_espeak ${POCKETSPHINX_LIBRARY} ${SPHINXBASE_LIBRARY})
+anima_add_module(lipsync_sphinx SOURCES sphinx/recognizer.cpp sphinx/adapt.cpp sphinx/lipsync.cpp PUBLIC_DEPS anima::lipsync_audio PRIVATE_DEPS anima::lipsync_espeak ${POCKETSPHINX_LIBRARY} ${SPHINXBASE_LIBRARY})
 target_include_directories(anima_lipsync_sphinx SYSTEM PRIVATE ${POCKETSPHINX_INCLUDE_DIR} ${SPHINXBASE_INCLUDE_DIR} ${SPHINXBASE_INCLUDE_DIR}/sphinxbase)
-anima_add_test(lipsync_sphinx_test SOURCES tests/recognizer_test.cpp DEPS anima::lipsync_sphinx anima::lipsync_espeak)
+anima_add_test(lipsync_sphinx_test SOURCES tests/recognizer_test.cpp tests/adapt_test.cpp DEPS anima::lipsync_sphinx anima::lipsync_espeak)

@@ -16,12 +16,14 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 
 #include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/burst.h"
 #include "anima/lipsync/espeak.h"
+#include "adapt.h"
 
 namespace anima::lipsync {
 
@@ -65,7 +67,8 @@ std::vector<short> pcm16(const Audio& audio) {
 // the decode starts where the pass did. On the corpus: aligned 0.844 -> 0.851 frame accuracy
 // (+-40 ms 0.929 -> 0.933), recognized 0.583 -> 0.591. A batch mean over the whole utterance
 // (-cmn batch) did not help (0.844).
-void start_stream_from(ps_decoder_t* ps, const std::vector<short>& pcm) {
+void start_stream_from(ps_decoder_t* ps, const std::vector<short>& pcm, std::vector<float>* cepstra = nullptr) {
+  if (cepstra) cepstra->clear();
   ps_start_stream(ps);
   fe_t* fe = ps_get_fe(ps);
   feat_t* feat = ps_get_feat(ps);
@@ -83,7 +86,11 @@ void start_stream_from(ps_decoder_t* ps, const std::vector<short>& pcm) {
   long frames = 0;
   auto add = [&](int n) {
     for (int f = 0; f < n; ++f)
-      for (int k = 0; k < size; ++k) sum[std::size_t(k)] += double(MFCC2FLOAT(rows[std::size_t(f)][k]));
+      for (int k = 0; k < size; ++k) {
+        const float c = MFCC2FLOAT(rows[std::size_t(f)][k]);
+        sum[std::size_t(k)] += double(c);
+        if (cepstra) cepstra->push_back(c);
+      }
     frames += n;
   };
   if (fe_start_utt(fe) < 0) return;
@@ -104,11 +111,37 @@ void start_stream_from(ps_decoder_t* ps, const std::vector<short>& pcm) {
   std::vector<mfcc_t> mean(static_cast<std::size_t>(size));
   for (int k = 0; k < size; ++k) mean[std::size_t(k)] = FLOAT2MFCC(sum[std::size_t(k)] / double(frames));
   cmn_live_set(feat->cmn_struct, mean.data());
+  if (cepstra)
+    for (std::size_t i = 0; i < cepstra->size(); ++i) (*cepstra)[i] -= float(sum[i % std::size_t(size)] / double(frames));
+}
+
+// Writes text to a new file in the temporary folder ($TMPDIR or /tmp), for pocketsphinx to read
+// (it takes dictionaries and transforms only as files); the caller removes it. mkstemp fills in
+// the name's last six characters.
+Result<std::string> write_temporary(const std::string& prefix, const std::string& text) {
+  std::string path = (std::filesystem::temp_directory_path() / prefix).string() + std::string(6, 'X');
+  std::vector<char> name(path.begin(), path.end());
+  name.push_back('\0');
+  const int fd = mkstemp(name.data());
+  if (fd < 0) return make_error("cannot write a temporary file", {}, path);
+  const bool wrote = ::write(fd, text.data(), text.size()) == ssize_t(text.size());
+  ::close(fd);
+  if (!wrote) {
+    std::remove(name.data());
+    return make_error("cannot write a temporary file", {}, name.data());
+  }
+  return std::string(name.data());
+}
+
+// Progress of one part of the work: the part's 0..1 as from..from + share of the whole.
+Progress scaled(const Progress& progress, double from, double share) {
+  if (!progress) return {};
+  return [&progress, from, share](double d) { progress(from + share * d); };
 }
 
 // Runs one utterance through a decoder in quarter-second blocks, reporting progress.
-Status decode(ps_decoder_t* ps, const std::vector<short>& pcm, const Progress& progress) {
-  start_stream_from(ps, pcm);
+Status decode(ps_decoder_t* ps, const std::vector<short>& pcm, const Progress& progress, std::vector<float>* cepstra = nullptr) {
+  start_stream_from(ps, pcm, cepstra);
   if (ps_start_utt(ps) < 0) return make_error("pocketsphinx could not start decoding");
   constexpr std::size_t kBlock = 4000;  // 0.25 s at 16 kHz
   for (std::size_t at = 0; at < pcm.size(); at += kBlock) {
@@ -279,6 +312,7 @@ struct Recognizer::Impl {
   ps_decoder_t* aligner = nullptr;
   std::unordered_map<std::string, std::vector<std::vector<Phone>>> dictionary;
   std::unordered_map<std::string, Phone> phone_words;
+  std::optional<adapt::Model> model;  // for speaker adaptation, read on first use
 
   ~Impl() {
     if (phones) ps_free(phones);
@@ -354,40 +388,87 @@ struct Recognizer::Impl {
     fsg_model_free(fsg);  // the decoder keeps its own reference
     if (!set) return make_error("pocketsphinx rejected the transcript's grammar");
     ANIMA_TRY(const Audio a16, resample(audio, 16000));
-    ANIMA_CHECK(decode(aligner, pcm16(a16), progress));
-    std::vector<TimedPhone> out = tidy_alignment(segments(aligner, a16.duration_s(), &phone_words, 0.005));
+    const std::vector<short> pcm = pcm16(a16);
+    std::vector<float> cepstra;
+    const bool adapt = options.adapt_to_speaker;
+    ANIMA_CHECK(decode(aligner, pcm, adapt ? scaled(progress, 0.0, 0.5) : progress, &cepstra));
+    std::vector<TimedPhone> raw = segments(aligner, a16.duration_s(), &phone_words, 0.005);
+    if (adapt) ANIMA_CHECK(adapt_and_realign(pcm, cepstra, raw, a16.duration_s(), scaled(progress, 0.5, 0.5)));
+    std::vector<TimedPhone> out = tidy_alignment(raw);
     bool any = false;
     for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
     if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
     return out;
   }
 
+  // The alignment again with the model adapted to the utterance by the first one (adapt.h):
+  // `raw`, the first alignment's phones, becomes the second's. The model is left as it was.
+  Status adapt_and_realign(const std::vector<short>& pcm, const std::vector<float>& cepstra, std::vector<TimedPhone>& raw, double duration,
+                           const Progress& progress) {
+    if (!model) {
+      ANIMA_TRY(adapt::Model m, adapt::read_model(hmm()));
+      model = std::move(m);
+    }
+    // Only for a model of three streams of cepstra (plus deltas and double deltas) with a
+    // codebook per phone, as Debian's.
+    const std::vector<int>& streams = model->means.stream_dims;
+    if (model->codebook_of_phone.empty() || model->codebook_of_phone[0] < 0 || streams.size() != 3 || streams[0] != streams[1] ||
+        streams[0] != streams[2])
+      return ok();
+    const int dims = streams[0];
+    const std::vector<float> features = adapt::delta_features(cepstra, dims);
+    // Each frame's codebook: its phone in the first alignment (frame f's window is centred
+    // 12.8 ms after f x 5 ms).
+    const std::size_t frames = cepstra.size() / std::size_t(dims);
+    std::vector<int> codebook(frames, -1);
+    std::size_t k = 0;
+    for (std::size_t f = 0; f < frames; ++f) {
+      const double t = double(f) * 0.005 + 0.0128;
+      while (k < raw.size() && raw[k].end_s <= t) ++k;
+      if (k < raw.size() && raw[k].start_s <= t) codebook[f] = model->codebook_of_phone[std::size_t(raw[k].phone)];
+    }
+    if (!set_transform(adapt::estimate(*model, features, codebook))) return ok();  // not adaptable: the first alignment stands
+    const Status again = decode(aligner, pcm, progress);
+    std::vector<TimedPhone> adapted = segments(aligner, duration, &phone_words, 0.005);
+    ANIMA_CHECK(set_transform(adapt::Transform::none(streams)));
+    if (!again) return ok();
+    bool any = false;
+    for (const TimedPhone& p : adapted) any |= p.phone != Phone::kSilence;
+    if (any) raw = std::move(adapted);
+    return ok();
+  }
+
+  // Moves the aligner's Gaussian means by a transform (ps_update_mllr reloads the model's means
+  // from its files first, so transforms do not add up).
+  Status set_transform(const adapt::Transform& transform) {
+    ANIMA_TRY(const std::string path, write_temporary("anima_mllr_", adapt::mllr_text(transform)));
+    ps_mllr_t* mllr = ps_mllr_read(path.c_str());
+    std::remove(path.c_str());
+    if (!mllr) return make_error("pocketsphinx could not read the speaker adaptation");
+    ps_update_mllr(aligner, mllr);  // the decoder owns it now
+    return ok();
+  }
+
   Status start_aligner() {
     if (aligner) return ok();
-    // A dictionary of one word per phone, written for pocketsphinx to read.
-    // In the temporary folder ($TMPDIR or /tmp); mkstemp fills in the name's last six characters.
-    std::string path = (std::filesystem::temp_directory_path() / "anima_phones_").string() + std::string(6, 'X');
-    std::vector<char> tmp(path.begin(), path.end());
-    tmp.push_back('\0');
-    const int fd = mkstemp(tmp.data());
-    if (fd < 0) return make_error("cannot write a temporary dictionary", {}, path);
+    // A dictionary of one word per phone.
     std::string dict;
     for (int i = 0; i < int(Phone::kSilence); ++i) {
       const Phone p = Phone(i);
       dict += phone_word(p) + " " + std::string(phone_name(p)) + "\n";
       phone_words[phone_word(p)] = p;
     }
-    const bool wrote = ::write(fd, dict.data(), dict.size()) == ssize_t(dict.size());
-    ::close(fd);
+    ANIMA_TRY(const std::string path, write_temporary("anima_phones_", dict));
     // Wide beams: the grammar is small, and with narrower ones the search can lose every path to
     // the final state ("Final result does not match the grammar": at 1e-100, 4 of the corpus's
     // 250 utterances, all in Scottish and Caribbean voices; none at 1e-250); no word insertion
     // penalty, each phone being a word here. 5 ms frames (-frate 200): boundaries land twice as
     // finely, and a phone's three states may last 15 ms rather than 30 (+2.6 points of frame
     // accuracy, closed lips 96% -> 99%, at 0.037 s of CPU per second of audio rather than 0.023).
-    if (wrote)
-      aligner = make_decoder({"-hmm", hmm(), "-dict", tmp.data(), "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-250", "-pbeam", "1e-250", "-wbeam", "1e-200", "-wip", "1.0", "-frate", "200", "-logfn", "/dev/null"});
-    std::remove(tmp.data());
+    // Every frame kept (no voice activity detection): a frame's number is then its time.
+    aligner = make_decoder({"-hmm", hmm(), "-dict", path, "-fsgusefiller", "no", "-bestpath", "no", "-beam", "1e-250", "-pbeam", "1e-250", "-wbeam",
+                            "1e-200", "-wip", "1.0", "-frate", "200", "-logfn", "/dev/null", "-remove_silence", "no"});
+    std::remove(path.c_str());
     if (!aligner) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
     return ok();
   }
@@ -410,12 +491,8 @@ Result<Recognizer> Recognizer::create(const RecognizerOptions& options) {
 Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const Progress& progress) {
   ANIMA_CHECK(impl_->start_phones());
   ANIMA_TRY(const Audio a16, resample(audio, 16000));
-  // The two passes take about the same CPU: half the progress each.
-  const auto part = [&](double from) -> Progress {
-    if (!progress) return {};
-    return [&progress, from](double d) { progress(from + 0.5 * d); };
-  };
-  ANIMA_CHECK(decode(impl_->phones, pcm16(a16), impl_->options.realign ? part(0.0) : progress));
+  // The recognition and the re-alignment take about the same CPU: half the progress each.
+  ANIMA_CHECK(decode(impl_->phones, pcm16(a16), impl_->options.realign ? scaled(progress, 0.0, 0.5) : progress));
   std::vector<TimedPhone> heard = segments(impl_->phones, a16.duration_s(), nullptr);
   if (impl_->options.realign) {
     std::vector<Slot> slots;
@@ -427,7 +504,7 @@ Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const 
       last = p.phone;
     }
     if (!slots.empty())
-      if (auto aligned = impl_->align_slots(a16, slots, part(0.5))) {
+      if (auto aligned = impl_->align_slots(a16, slots, scaled(progress, 0.5, 0.5))) {
         if (impl_->options.place_from_bursts)
           for (TimedPhone& p : *aligned)
             if (p.phone == Phone::kP || p.phone == Phone::kT || p.phone == Phone::kK) p.phone = place_from_burst(p.phone, burst_centroid_hz(a16, p.start_s, p.end_s));

@@ -94,6 +94,37 @@ TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
   EXPECT_GT(closed_sum / n, 0.4);
 }
 
+// The second alignment, with the model adapted to the voice, lands the shapes better than the
+// first: on these 8 utterances and on average (the corpus: 0.851 -> 0.866 frame accuracy).
+TEST(Recognizer, AdaptingToTheSpeakerAlignsBetter) {
+  RecognizerOptions plain_options;
+  plain_options.adapt_to_speaker = false;
+  auto plain = Recognizer::create(plain_options);
+  ASSERT_TRUE(plain.has_value()) << plain.error().message();
+  double adapted_sum = 0.0, plain_sum = 0.0, adapted_tolerant = 0.0, plain_tolerant = 0.0;
+  int n = 0;
+  for (const char* voice : {"en-us", "en-029"}) {
+    for (const char* text : kSentences) {
+      auto s = speak(text, {voice});
+      ASSERT_TRUE(s.has_value());
+      const MouthTrack truth = animate(s->phones, s->audio.duration_s());
+      auto a = recognizer().align(s->audio, text);
+      auto p = plain->align(s->audio, text);
+      ASSERT_TRUE(a.has_value() && p.has_value());
+      const Score sa = score(truth, animate(*a, s->audio.duration_s())), sp = score(truth, animate(*p, s->audio.duration_s()));
+      std::printf("%-6s adapted %.3f / %.3f, not adapted %.3f / %.3f: %s\n", voice, sa.accuracy, sa.tolerant_accuracy, sp.accuracy, sp.tolerant_accuracy, text);
+      adapted_sum += sa.accuracy;
+      plain_sum += sp.accuracy;
+      adapted_tolerant += sa.tolerant_accuracy;
+      plain_tolerant += sp.tolerant_accuracy;
+      ++n;
+    }
+  }
+  std::printf("mean: adapted %.3f / %.3f, not adapted %.3f / %.3f\n", adapted_sum / n, adapted_tolerant / n, plain_sum / n, plain_tolerant / n);
+  EXPECT_GT(adapted_sum / n, plain_sum / n + 0.005);
+  EXPECT_GE(adapted_tolerant / n, plain_tolerant / n);
+}
+
 // pocketsphinx keeps state from one utterance to the next (the cepstral mean, the noise
 // statistics): the recognizer restarts it, so that audio gives the same phones whatever was
 // decoded before. Without that, the second alignment here moved boundaries by 5-10 ms.

@@ -35,6 +35,12 @@ struct RecognizerOptions {
   // in espeak-ng's speech (P 1.4-2.3 kHz, K 2.5-2.8, T 3.8-5.2 for 80% of each); recorded
   // speech overlaps more.
   bool place_from_bursts = true;
+  // Align twice, the second time with the acoustic model adapted to the utterance by the first:
+  // each feature stream's Gaussian means moved by the linear transform that best explains the
+  // first alignment (MLLR; cepstra, deltas and double deltas apart). A voice unlike the model's
+  // training speakers then lands its boundaries better. Applies to the transcript's alignment and
+  // to the recognizer's re-alignment; costs about twice the alignment's CPU.
+  bool adapt_to_speaker = true;
 };
 
 // Called with the share of the audio done, 0..1.
