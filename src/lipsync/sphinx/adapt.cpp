@@ -29,7 +29,10 @@ Result<GaussianParams> read_gaussian_params(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return make_error("cannot read the acoustic model's Gaussians", {}, path.string());
   const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string file = path.string();
+  return parse_gaussian_params(data, path.string());
+}
+
+Result<GaussianParams> parse_gaussian_params(std::string_view data, const std::string& file) {
   if (data.rfind("s3\n", 0) != 0) return make_error("not a Sphinx-3 parameter file (no \"s3\" header)", "byte 0", file);
   const std::size_t end = data.find("endhdr\n");
   if (end == std::string::npos) return make_error("the header has no end (\"endhdr\")", "byte 3", file);

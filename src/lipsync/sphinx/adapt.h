@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "anima/core/result.h"
@@ -32,6 +33,8 @@ struct GaussianParams {
 };
 
 Result<GaussianParams> read_gaussian_params(const std::filesystem::path& path);
+// The same from the file's bytes (`file` names it in errors).
+Result<GaussianParams> parse_gaussian_params(std::string_view data, const std::string& file);
 
 // The model's codebooks: means, variances, and which codebook a phone uses.
 struct Model {

@@ -74,6 +74,33 @@ TEST(Adapt, ParameterFilesReadBackAndBadOnesFailClearly) {
     std::filesystem::remove(std::filesystem::temp_directory_path() / n);
 }
 
+// Damaged files (bytes changed, cut short, grown) give an error or dimensions that agree with
+// the values read, never a crash (run under the sanitizers in CI).
+TEST(Adapt, DamagedParameterFilesNeverCrash) {
+  const std::string good = s3_file(2, {4, 5, 3}, 5, std::vector<float>(2 * 12 * 5, 1.0f));
+  ASSERT_TRUE(adapt::parse_gaussian_params(good, "good").has_value());
+  std::mt19937 rng(3);
+  int errors = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string d = good;
+    switch (trial % 3) {
+      case 0:
+        for (int k = 0; k < 1 + int(rng() % 4); ++k) d[rng() % d.size()] = char(rng());
+        break;
+      case 1: d.resize(rng() % d.size()); break;
+      default: d.insert(rng() % d.size(), std::string(1 + rng() % 8, char(rng())));
+    }
+    const auto p = adapt::parse_gaussian_params(d, "damaged");
+    if (!p) {
+      ++errors;
+      EXPECT_EQ(p.error().file, "damaged");
+      continue;
+    }
+    EXPECT_EQ(p->values.size(), std::size_t(p->codebooks) * std::size_t(p->densities) * std::size_t(p->dims()));
+  }
+  EXPECT_GT(errors, 1000);  // most damage is caught
+}
+
 TEST(Adapt, DeltaFeaturesFollowSphinx) {
   // A ramp c[t] = t (one coefficient) and a parabola c[t] = t^2 (another), 10 frames.
   std::vector<float> cep;
