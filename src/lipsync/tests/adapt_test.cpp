@@ -171,7 +171,7 @@ TEST(Adapt, EstimateRecoversAKnownTransform) {
 }
 
 // The same with a full matrix: a small rotation mixed into the scales is found too (the diagonal
-// estimate cannot hold it).
+// estimate cannot hold it), and the frames' tighter spread as a scale of the variances.
 TEST(Adapt, FullEstimateRecoversAMatrix) {
   adapt::Model m;
   for (adapt::GaussianParams* p : {&m.means, &m.variances}) {
@@ -189,7 +189,7 @@ TEST(Adapt, FullEstimateRecoversAMatrix) {
     m.variances.values.push_back(0.2f);
   }
   const float A[2][2] = {{1.05f, 0.15f}, {-0.1f, 0.95f}}, b[2] = {0.5f, -0.4f};
-  std::normal_distribution<float> noise(0.0f, 0.1f);
+  std::normal_distribution<float> noise(0.0f, 0.3f);  // variance 0.09 where the model says 0.2
   std::vector<float> features;
   std::vector<int> codebook;
   for (int i = 0; i < 3200; ++i) {
@@ -199,11 +199,15 @@ TEST(Adapt, FullEstimateRecoversAMatrix) {
   }
   adapt::EstimateOptions full;
   full.prior_frames = 0.0;
+  full.scale_variances = true;
   const adapt::Transform t = adapt::estimate(m, features, codebook, full);
   for (int r = 0; r < 2; ++r) {
     for (int c = 0; c < 2; ++c) EXPECT_NEAR(t.at(0, r, c), A[r][c], 0.02) << r << "," << c;
     EXPECT_NEAR(t.offset[std::size_t(r)], b[r], 0.1) << r;
+    EXPECT_NEAR(t.variance_scale[std::size_t(r)], 0.09f / 0.2f, 0.05f) << r;
   }
+  full.scale_variances = false;
+  EXPECT_EQ(adapt::estimate(m, features, codebook, full).variance_scale, (std::vector<float>{1.0f, 1.0f}));
 }
 
 TEST(Adapt, DebiansModelHasACodebookPerPhone) {
