@@ -11,6 +11,7 @@ namespace anima::lipsync::adapt {
 
 namespace {
 constexpr double kVarianceFloor = 1e-4;  // pocketsphinx's -varfloor
+constexpr double kMinOccupancy = 1e-3;  // Gaussians with less of the frames are left out of the M step
 }  // namespace
 
 int GaussianParams::dims() const {
@@ -206,17 +207,19 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
     for (int cb = 0; cb < mu.codebooks; ++cb) {
       if (!in_use[std::size_t(cb)]) continue;
       int first = 0;
+      const float* A = t.matrix.data();
       for (int s = 0; s < mu.streams; ++s) {
         const int n = mu.stream_dims[std::size_t(s)];
         for (int g = 0; g < mu.densities; ++g) {
           const float* m = mu.values.data() + mu.at(cb, s, g);
           float* out = moved.data() + mu.at(cb, s, g);
           for (int r = 0; r < n; ++r) {
-            double x = t.offset[std::size_t(first + r)];
-            for (int c = 0; c < n; ++c) x += double(t.at(s, r, c)) * double(m[c]);
-            out[r] = float(x);
+            float x = t.offset[std::size_t(first + r)];
+            for (int c = 0; c < n; ++c) x += A[r * n + c] * m[c];
+            out[r] = x;
           }
         }
+        A += std::size_t(n) * std::size_t(n);
         first += n;
       }
     }
@@ -273,7 +276,7 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
         for (int cb = 0; cb < mu.codebooks; ++cb)
           for (int g = 0; g < mu.densities; ++g) {
             const double occ = occupancy[gaussian(cb, s, g)];
-            if (occ < 1e-3) continue;
+            if (occ < kMinOccupancy) continue;
             const float* m = mu.values.data() + mu.at(cb, s, g);
             const double w = 1.0 / std::max(double(var.values[var.at(cb, s, g) + std::size_t(r)]), kVarianceFloor);
             if (options.full) {
@@ -312,7 +315,7 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
           for (int cb = 0; cb < mu.codebooks; ++cb)
             for (int g = 0; g < mu.densities; ++g) {
               const double occ = occupancy[gaussian(cb, s, g)];
-              if (occ < 1e-3) continue;
+              if (occ < kMinOccupancy) continue;
               const float* m = mu.values.data() + mu.at(cb, s, g);
               double x = next.offset[std::size_t(first + r)];
               for (int c = 0; c < n; ++c) x += double(next.at(s, r, c)) * double(m[c]);

@@ -351,7 +351,7 @@ struct Recognizer::Impl {
     const auto lm = options.model_dir / "en-us-phone.lm.bin";
     if (!std::filesystem::exists(lm)) return make_error("the phone language model is missing (apt install pocketsphinx-en-us)", {}, lm.string());
     phones = make_decoder({"-hmm", hmm(), "-allphone", lm.string(), "-allphone_ci", "yes", "-backtrace", "yes", "-beam", number(options.beam),
-                           "-pbeam", number(options.phone_beam), "-lw", number(options.language_weight), "-logfn", "/dev/null"});
+                           "-pbeam", number(options.phone_beam), "-lw", number(options.language_weight), "-logfn", "/dev/null", "-remove_silence", "no"});
     if (!phones) return make_error("pocketsphinx could not load the acoustic model", {}, hmm());
     return ok();
   }
@@ -359,7 +359,10 @@ struct Recognizer::Impl {
   // Aligns a sequence of slots (the transcript's words, or recognized phones), each a choice of
   // phone chains with their prior probabilities: a grammar of slot boundary states b0..bn with an
   // optional pause loop on every state; between boundaries one chain of phone words per choice.
-  Result<std::vector<TimedPhone>> align_slots(const Audio& audio, const std::vector<Slot>& slots, const Progress& progress) {
+  // adapt: align twice, the second time adapted to the speaker by the first (adapt_and_realign);
+  // else once. The aligner's cepstra and untidied phones are given back where asked for.
+  Result<std::vector<TimedPhone>> align_slots(const Audio& audio, const std::vector<Slot>& slots, const Progress& progress, bool adapt,
+                                              std::vector<float>* cepstra_out = nullptr, std::vector<TimedPhone>* raw_out = nullptr) {
     ANIMA_CHECK(start_aligner());
     int states = int(slots.size()) + 1;
     for (const Slot& slot : slots)
@@ -390,62 +393,78 @@ struct Recognizer::Impl {
     ANIMA_TRY(const Audio a16, resample(audio, 16000));
     const std::vector<short> pcm = pcm16(a16);
     std::vector<float> cepstra;
-    const bool adapt = options.adapt_to_speaker;
     ANIMA_CHECK(decode(aligner, pcm, adapt ? scaled(progress, 0.0, 0.5) : progress, &cepstra));
     std::vector<TimedPhone> raw = segments(aligner, a16.duration_s(), &phone_words, 0.005);
     if (adapt) ANIMA_CHECK(adapt_and_realign(pcm, cepstra, raw, a16.duration_s(), scaled(progress, 0.5, 0.5)));
     std::vector<TimedPhone> out = tidy_alignment(raw);
+    if (cepstra_out) *cepstra_out = std::move(cepstra);
+    if (raw_out) *raw_out = std::move(raw);
     bool any = false;
     for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
     if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
     return out;
   }
 
-  // The alignment again with the model adapted to the utterance by the first one (adapt.h):
-  // `raw`, the first alignment's phones, becomes the second's. The model is left as it was.
-  Status adapt_and_realign(const std::vector<short>& pcm, const std::vector<float>& cepstra, std::vector<TimedPhone>& raw, double duration,
-                           const Progress& progress) {
+  // While it lives, a decoder's model is adapted; then restored (errors or not).
+  struct Adapted {
+    Impl& impl;
+    ps_decoder_t* ps;
+    std::vector<int> stream_dims;
+    Adapted(Impl& i, ps_decoder_t* p, std::vector<int> dims) : impl(i), ps(p), stream_dims(std::move(dims)) {}
+    Adapted(const Adapted&) = delete;
+    Adapted& operator=(const Adapted&) = delete;
+    ~Adapted() { (void)impl.set_transform(ps, adapt::Transform::none(stream_dims)); }
+  };
+
+  // The transform (adapt.h) that adapts the model to an utterance: from its cepstra (frames of
+  // `frame_s`, mean removed) and its phones. Empty for a model it does not fit: three streams of
+  // cepstra, deltas and double deltas with a codebook per phone, as Debian's.
+  Result<std::optional<adapt::Transform>> transform_for(const std::vector<float>& cepstra, const std::vector<TimedPhone>& phones, double frame_s) {
     if (!model) {
       ANIMA_TRY(adapt::Model m, adapt::read_model(hmm()));
       model = std::move(m);
     }
-    // Only for a model of three streams of cepstra (plus deltas and double deltas) with a
-    // codebook per phone, as Debian's.
     const std::vector<int>& streams = model->means.stream_dims;
     if (model->codebook_of_phone.empty() || model->codebook_of_phone[0] < 0 || streams.size() != 3 || streams[0] != streams[1] ||
         streams[0] != streams[2])
-      return ok();
+      return std::optional<adapt::Transform>{};
     const int dims = streams[0];
     const std::vector<float> features = adapt::delta_features(cepstra, dims);
-    // Each frame's codebook: its phone in the first alignment (frame f's window is centred
-    // 12.8 ms after f x 5 ms).
+    // Each frame's codebook: its phone's (frame f's window is centred 12.8 ms after f frames).
     const std::size_t frames = cepstra.size() / std::size_t(dims);
     std::vector<int> codebook(frames, -1);
     std::size_t k = 0;
     for (std::size_t f = 0; f < frames; ++f) {
-      const double t = double(f) * 0.005 + 0.0128;
-      while (k < raw.size() && raw[k].end_s <= t) ++k;
-      if (k < raw.size() && raw[k].start_s <= t) codebook[f] = model->codebook_of_phone[std::size_t(raw[k].phone)];
+      const double t = double(f) * frame_s + 0.0128;
+      while (k < phones.size() && phones[k].end_s <= t) ++k;
+      if (k < phones.size() && phones[k].start_s <= t) codebook[f] = model->codebook_of_phone[std::size_t(phones[k].phone)];
     }
-    if (!set_transform(adapt::estimate(*model, features, codebook))) return ok();  // not adaptable: the first alignment stands
-    const Status again = decode(aligner, pcm, progress);
+    return std::optional<adapt::Transform>(adapt::estimate(*model, features, codebook));
+  }
+
+  // The alignment again with the model adapted to the utterance by the first one: `raw`, the
+  // first alignment's phones, becomes the second's. The model is left as it was.
+  Status adapt_and_realign(const std::vector<short>& pcm, const std::vector<float>& cepstra, std::vector<TimedPhone>& raw, double duration,
+                           const Progress& progress) {
+    ANIMA_TRY(const std::optional<adapt::Transform> transform, transform_for(cepstra, raw, 0.005));
+    if (!transform || !set_transform(aligner, *transform)) return ok();  // not adaptable: the first alignment stands
+    const Adapted restore(*this, aligner, transform->stream_dims);
+    if (!decode(aligner, pcm, progress)) return ok();
     std::vector<TimedPhone> adapted = segments(aligner, duration, &phone_words, 0.005);
-    ANIMA_CHECK(set_transform(adapt::Transform::none(streams)));
-    if (!again) return ok();
     bool any = false;
     for (const TimedPhone& p : adapted) any |= p.phone != Phone::kSilence;
     if (any) raw = std::move(adapted);
     return ok();
   }
 
-  // Moves the aligner's Gaussian means by a transform (ps_update_mllr reloads the model's means
-  // from its files first, so transforms do not add up).
-  Status set_transform(const adapt::Transform& transform) {
+  // Moves a decoder's Gaussians by a transform (ps_update_mllr reloads the model's means and
+  // variances from its files first, so transforms do not add up).
+  Status set_transform(ps_decoder_t* ps, const adapt::Transform& transform) {
     ANIMA_TRY(const std::string path, write_temporary("anima_mllr_", adapt::mllr_text(transform)));
     ps_mllr_t* mllr = ps_mllr_read(path.c_str());
     std::remove(path.c_str());
     if (!mllr) return make_error("pocketsphinx could not read the speaker adaptation");
-    ps_update_mllr(aligner, mllr);  // the decoder owns it now
+    ps_update_mllr(ps, mllr);  // the decoder owns it now
     return ok();
   }
 
@@ -489,30 +508,55 @@ Result<Recognizer> Recognizer::create(const RecognizerOptions& options) {
 }
 
 Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const Progress& progress) {
-  ANIMA_CHECK(impl_->start_phones());
+  Impl& impl = *impl_;
+  const RecognizerOptions& o = impl.options;
+  ANIMA_CHECK(impl.start_phones());
   ANIMA_TRY(const Audio a16, resample(audio, 16000));
-  // The recognition and the re-alignment take about the same CPU: half the progress each.
-  ANIMA_CHECK(decode(impl_->phones, pcm16(a16), impl_->options.realign ? scaled(progress, 0.0, 0.5) : progress));
-  std::vector<TimedPhone> heard = segments(impl_->phones, a16.duration_s(), nullptr);
-  if (impl_->options.realign) {
-    std::vector<Slot> slots;
-    Phone last = Phone::kSilence;
-    for (const TimedPhone& p : heard) {
-      if (p.phone == Phone::kSilence) continue;
-      if (is_vowel(last) && is_vowel(p.phone)) slots.push_back(missed_closure_slot());
-      slots.push_back(realign_slot(p.phone));
-      last = p.phone;
-    }
-    if (!slots.empty())
-      if (auto aligned = impl_->align_slots(a16, slots, scaled(progress, 0.5, 0.5))) {
-        if (impl_->options.place_from_bursts)
-          for (TimedPhone& p : *aligned)
-            if (p.phone == Phone::kP || p.phone == Phone::kT || p.phone == Phone::kK) p.phone = place_from_burst(p.phone, burst_centroid_hz(a16, p.start_s, p.end_s));
-        return aligned;
+  const std::vector<short> pcm = pcm16(a16);
+  // Each pass (recognition, recognition adapted, re-alignment) takes about the same CPU.
+  const bool adapt = o.realign && o.adapt_to_speaker;
+  const double share = !o.realign ? 1.0 : adapt ? 1.0 / 3.0 : 0.5;
+  std::vector<float> cepstra;
+  ANIMA_CHECK(decode(impl.phones, pcm, scaled(progress, 0.0, share), &cepstra));
+  std::vector<TimedPhone> heard = segments(impl.phones, a16.duration_s(), nullptr);
+  if (!o.realign) return heard;
+  // Adapted to the speaker: transforms for the recognizer (10 ms frames) and the aligner (5 ms)
+  // from the phones heard, then the recognition again, and the re-alignment, adapted.
+  std::optional<Impl::Adapted> aligner_adapted;
+  if (adapt) {
+    ANIMA_CHECK(impl.start_aligner());
+    std::vector<float> aligner_cepstra;
+    start_stream_from(impl.aligner, pcm, &aligner_cepstra);
+    ANIMA_TRY(const auto for_phones, impl.transform_for(cepstra, heard, 0.01));
+    ANIMA_TRY(const auto for_aligner, impl.transform_for(aligner_cepstra, heard, 0.005));
+    if (for_phones && for_aligner) {
+      std::optional<Impl::Adapted> phones_adapted;
+      if (impl.set_transform(impl.phones, *for_phones)) phones_adapted.emplace(impl, impl.phones, for_phones->stream_dims);
+      if (phones_adapted && decode(impl.phones, pcm, scaled(progress, share, share))) {
+        std::vector<TimedPhone> again = segments(impl.phones, a16.duration_s(), nullptr);
+        bool any = false;
+        for (const TimedPhone& p : again) any |= p.phone != Phone::kSilence;
+        if (any) heard = std::move(again);
       }
-    if (progress) progress(1.0);
+      if (impl.set_transform(impl.aligner, *for_aligner)) aligner_adapted.emplace(impl, impl.aligner, for_aligner->stream_dims);
+    }
   }
-  return heard;
+  std::vector<Slot> slots;
+  Phone last = Phone::kSilence;
+  for (const TimedPhone& p : heard) {
+    if (p.phone == Phone::kSilence) continue;
+    if (is_vowel(last) && is_vowel(p.phone)) slots.push_back(missed_closure_slot());
+    slots.push_back(realign_slot(p.phone));
+    last = p.phone;
+  }
+  auto aligned = slots.empty() ? Result<std::vector<TimedPhone>>(make_error("nothing heard"))
+                               : impl.align_slots(a16, slots, scaled(progress, 1.0 - share, share), false);
+  if (progress) progress(1.0);
+  if (!aligned) return heard;  // the recognizer's own timings
+  if (o.place_from_bursts)
+    for (TimedPhone& p : *aligned)
+      if (p.phone == Phone::kP || p.phone == Phone::kT || p.phone == Phone::kK) p.phone = place_from_burst(p.phone, burst_centroid_hz(a16, p.start_s, p.end_s));
+  return aligned;
 }
 
 std::vector<std::vector<Phone>> Recognizer::pronunciations(std::string_view word, bool* guessed) {
@@ -549,7 +593,7 @@ Result<std::vector<TimedPhone>> Recognizer::align(const Audio& audio, std::strin
     for (auto& chain : p) slot.emplace_back(std::move(chain), 1.0 / double(p.size()));
     slots.push_back(std::move(slot));
   }
-  return impl_->align_slots(audio, slots, progress);
+  return impl_->align_slots(audio, slots, progress, impl_->options.adapt_to_speaker);
 }
 
 }  // namespace anima::lipsync

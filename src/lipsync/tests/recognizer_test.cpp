@@ -87,9 +87,9 @@ TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
     closed_sum += sc.closed_lips_hit;
     ++n;
   }
-  // Well above the constant-B floor on average (measured 0.59 against 0.36), and most closed
-  // lips shown (measured 0.55; 0.29 before the closures between heard vowels and the stops'
-  // places from their bursts).
+  // Well above the constant-B floor on average (measured 0.72 against 0.36; 0.59 before the
+  // adaptation to the speaker), and most closed lips shown (measured 0.60; 0.29 before the
+  // closures between heard vowels and the stops' places from their bursts).
   EXPECT_GT(sum / n, floor_sum / n + 0.1);
   EXPECT_GT(closed_sum / n, 0.4);
 }
@@ -123,6 +123,34 @@ TEST(Recognizer, AdaptingToTheSpeakerAlignsBetter) {
   std::printf("mean: adapted %.3f / %.3f, not adapted %.3f / %.3f\n", adapted_sum / n, adapted_tolerant / n, plain_sum / n, plain_tolerant / n);
   EXPECT_GT(adapted_sum / n, plain_sum / n + 0.005);
   EXPECT_GE(adapted_tolerant / n, plain_tolerant / n);
+}
+
+// Recognition adapted to the speaker by the phones heard first hears them better the second time
+// (the corpus: 0.599 -> 0.632 frame accuracy, closed lips 0.68 -> 0.72).
+TEST(Recognizer, AdaptingToTheSpeakerRecognizesBetter) {
+  RecognizerOptions plain_options;
+  plain_options.adapt_to_speaker = false;
+  auto plain = Recognizer::create(plain_options);
+  ASSERT_TRUE(plain.has_value()) << plain.error().message();
+  double adapted_sum = 0.0, plain_sum = 0.0;
+  int n = 0;
+  for (const char* voice : {"en-us", "en-029"}) {
+    for (const char* text : kSentences) {
+      auto s = speak(text, {voice});
+      ASSERT_TRUE(s.has_value());
+      const MouthTrack truth = animate(s->phones, s->audio.duration_s());
+      auto a = recognizer().recognize(s->audio);
+      auto p = plain->recognize(s->audio);
+      ASSERT_TRUE(a.has_value() && p.has_value());
+      const Score sa = score(truth, animate(*a, s->audio.duration_s())), sp = score(truth, animate(*p, s->audio.duration_s()));
+      std::printf("%-6s recognized adapted %.3f, not adapted %.3f: %s\n", voice, sa.accuracy, sp.accuracy, text);
+      adapted_sum += sa.accuracy;
+      plain_sum += sp.accuracy;
+      ++n;
+    }
+  }
+  std::printf("mean: adapted %.3f, not adapted %.3f\n", adapted_sum / n, plain_sum / n);
+  EXPECT_GT(adapted_sum / n, plain_sum / n + 0.01);
 }
 
 // pocketsphinx keeps state from one utterance to the next (the cepstral mean, the noise

@@ -35,11 +35,13 @@ struct RecognizerOptions {
   // in espeak-ng's speech (P 1.4-2.3 kHz, K 2.5-2.8, T 3.8-5.2 for 80% of each); recorded
   // speech overlaps more.
   bool place_from_bursts = true;
-  // Align twice, the second time with the acoustic model adapted to the utterance by the first:
-  // each feature stream's Gaussian means moved by the linear transform that best explains the
-  // first alignment (MLLR; cepstra, deltas and double deltas apart). A voice unlike the model's
-  // training speakers then lands its boundaries better. Applies to the transcript's alignment and
-  // to the recognizer's re-alignment; costs about twice the alignment's CPU.
+  // Adapt the acoustic model to the utterance's speaker: its Gaussian means moved, per feature
+  // stream (cepstra, deltas, double deltas), by the linear transform that best explains a first
+  // pass (MLLR; sphinx/adapt.h). With a transcript the aligner aligns twice, the second time
+  // adapted by the first alignment (frame accuracy 0.851 -> 0.866, +-40 ms 0.933 -> 0.942 on the
+  // corpus; twice the CPU). Without one, the phones heard first adapt both the recognizer and
+  // the aligner, and the recognition runs again (0.599 -> 0.632, closed lips 0.68 -> 0.72). A
+  // voice unlike the model's training speakers gains most.
   bool adapt_to_speaker = true;
 };
 
