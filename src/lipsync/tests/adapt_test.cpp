@@ -121,24 +121,31 @@ TEST(Adapt, DeltaFeaturesFollowSphinx) {
   EXPECT_FLOAT_EQ(f[2], 2.0f);
 }
 
-// A model of one codebook, one stream of 2 dims, 8 Gaussians; frames drawn from it after a known
-// transform of the means: the estimate finds the transform, and a strong prior keeps it near none.
-TEST(Adapt, EstimateRecoversAKnownTransform) {
+// A model of one codebook, one stream of 2 dims: `densities` Gaussians with means spread over
+// -10..10 and the given variances in either dimension.
+adapt::Model two_dim_model(int densities, float variance0, float variance1, std::mt19937& rng) {
   adapt::Model m;
   for (adapt::GaussianParams* p : {&m.means, &m.variances}) {
     p->codebooks = 1;
     p->streams = 1;
-    p->densities = 8;
+    p->densities = densities;
     p->stream_dims = {2};
   }
-  std::mt19937 rng(7);
   std::uniform_real_distribution<float> spread(-10.0f, 10.0f);
-  for (int g = 0; g < 8; ++g) {
+  for (int g = 0; g < densities; ++g) {
     m.means.values.push_back(spread(rng));
     m.means.values.push_back(spread(rng));
-    m.variances.values.push_back(0.2f);
-    m.variances.values.push_back(0.3f);
+    m.variances.values.push_back(variance0);
+    m.variances.values.push_back(variance1);
   }
+  return m;
+}
+
+// Frames drawn from 8 Gaussians after a known transform of the means: the estimate finds the
+// transform, and a strong prior keeps it near none.
+TEST(Adapt, EstimateRecoversAKnownTransform) {
+  std::mt19937 rng(7);
+  const adapt::Model m = two_dim_model(8, 0.2f, 0.3f, rng);
   const float scale[2] = {1.15f, 0.9f}, offset[2] = {0.8f, -0.6f};
   std::normal_distribution<float> noise(0.0f, 0.3f);
   std::vector<float> features;
@@ -173,21 +180,8 @@ TEST(Adapt, EstimateRecoversAKnownTransform) {
 // The same with a full matrix: a small rotation mixed into the scales is found too (the diagonal
 // estimate cannot hold it), and the frames' tighter spread as a scale of the variances.
 TEST(Adapt, FullEstimateRecoversAMatrix) {
-  adapt::Model m;
-  for (adapt::GaussianParams* p : {&m.means, &m.variances}) {
-    p->codebooks = 1;
-    p->streams = 1;
-    p->densities = 16;
-    p->stream_dims = {2};
-  }
   std::mt19937 rng(11);
-  std::uniform_real_distribution<float> spread(-10.0f, 10.0f);
-  for (int g = 0; g < 16; ++g) {
-    m.means.values.push_back(spread(rng));
-    m.means.values.push_back(spread(rng));
-    m.variances.values.push_back(0.2f);
-    m.variances.values.push_back(0.2f);
-  }
+  const adapt::Model m = two_dim_model(16, 0.2f, 0.2f, rng);
   const float A[2][2] = {{1.05f, 0.15f}, {-0.1f, 0.95f}}, b[2] = {0.5f, -0.4f};
   std::normal_distribution<float> noise(0.0f, 0.3f);  // variance 0.09 where the model says 0.2
   std::vector<float> features;

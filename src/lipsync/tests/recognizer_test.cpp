@@ -94,63 +94,66 @@ TEST(Recognizer, RecognitionWithoutTranscriptBeatsAConstantShape) {
   EXPECT_GT(closed_sum / n, 0.4);
 }
 
-// The second alignment, with the model adapted to the voice, lands the shapes better than the
-// first: on these 8 utterances and on average (the corpus: 0.851 -> 0.866 frame accuracy).
-TEST(Recognizer, AdaptingToTheSpeakerAlignsBetter) {
+// Adapted against not adapted, on each sentence in an American and a Caribbean voice: `run`
+// gives a recognizer's phones for an utterance; the mean scores of both, printed per utterance.
+struct AdaptedAgainstNot {
+  Score adapted, plain;  // accuracy and tolerant accuracy summed
+  int n = 0;
+};
+
+template <class Run>
+AdaptedAgainstNot compare_adaptation(const char* what, Run run) {
+  AdaptedAgainstNot c;
   RecognizerOptions plain_options;
   plain_options.adapt_to_speaker = false;
   auto plain = Recognizer::create(plain_options);
-  ASSERT_TRUE(plain.has_value()) << plain.error().message();
-  double adapted_sum = 0.0, plain_sum = 0.0, adapted_tolerant = 0.0, plain_tolerant = 0.0;
-  int n = 0;
-  for (const char* voice : {"en-us", "en-029"}) {
+  EXPECT_TRUE(plain.has_value()) << plain.error().message();
+  if (!plain) return c;
+  for (const char* voice : {"en-us", "en-029"})
     for (const char* text : kSentences) {
       auto s = speak(text, {voice});
-      ASSERT_TRUE(s.has_value());
-      const MouthTrack truth = animate(s->phones, s->audio.duration_s());
-      auto a = recognizer().align(s->audio, text);
-      auto p = plain->align(s->audio, text);
-      ASSERT_TRUE(a.has_value() && p.has_value());
-      const Score sa = score(truth, animate(*a, s->audio.duration_s())), sp = score(truth, animate(*p, s->audio.duration_s()));
-      std::printf("%-6s adapted %.3f / %.3f, not adapted %.3f / %.3f: %s\n", voice, sa.accuracy, sa.tolerant_accuracy, sp.accuracy, sp.tolerant_accuracy, text);
-      adapted_sum += sa.accuracy;
-      plain_sum += sp.accuracy;
-      adapted_tolerant += sa.tolerant_accuracy;
-      plain_tolerant += sp.tolerant_accuracy;
-      ++n;
+      EXPECT_TRUE(s.has_value());
+      if (!s) continue;
+      const double duration = s->audio.duration_s();
+      const MouthTrack truth = animate(s->phones, duration);
+      auto a = run(recognizer(), *s, text);
+      auto p = run(*plain, *s, text);
+      EXPECT_TRUE(a.has_value() && p.has_value());
+      if (!a || !p) continue;
+      const Score sa = score(truth, animate(*a, duration)), sp = score(truth, animate(*p, duration));
+      std::printf("%s %-6s adapted %.3f / %.3f, not adapted %.3f / %.3f: %s\n", what, voice, sa.accuracy, sa.tolerant_accuracy, sp.accuracy,
+                  sp.tolerant_accuracy, text);
+      c.adapted.accuracy += sa.accuracy;
+      c.adapted.tolerant_accuracy += sa.tolerant_accuracy;
+      c.plain.accuracy += sp.accuracy;
+      c.plain.tolerant_accuracy += sp.tolerant_accuracy;
+      ++c.n;
     }
-  }
-  std::printf("mean: adapted %.3f / %.3f, not adapted %.3f / %.3f\n", adapted_sum / n, adapted_tolerant / n, plain_sum / n, plain_tolerant / n);
-  EXPECT_GT(adapted_sum / n, plain_sum / n + 0.005);
-  EXPECT_GE(adapted_tolerant / n, plain_tolerant / n);
+  if (c.n > 0)
+    for (Score* sc : {&c.adapted, &c.plain}) {
+      sc->accuracy /= c.n;
+      sc->tolerant_accuracy /= c.n;
+    }
+  std::printf("%s mean: adapted %.3f / %.3f, not adapted %.3f / %.3f\n", what, c.adapted.accuracy, c.adapted.tolerant_accuracy,
+              c.plain.accuracy, c.plain.tolerant_accuracy);
+  return c;
+}
+
+// The second alignment, with the model adapted to the voice, lands the shapes better than the
+// first (the corpus: 0.851 -> 0.866 frame accuracy).
+TEST(Recognizer, AdaptingToTheSpeakerAlignsBetter) {
+  const auto c = compare_adaptation("aligned", [](Recognizer& r, const Spoken& s, const char* text) { return r.align(s.audio, text); });
+  ASSERT_EQ(c.n, 8);
+  EXPECT_GT(c.adapted.accuracy, c.plain.accuracy + 0.005);
+  EXPECT_GE(c.adapted.tolerant_accuracy, c.plain.tolerant_accuracy);
 }
 
 // Recognition adapted to the speaker by the phones heard first hears them better the second time
 // (the corpus: 0.599 -> 0.632 frame accuracy, closed lips 0.68 -> 0.72).
 TEST(Recognizer, AdaptingToTheSpeakerRecognizesBetter) {
-  RecognizerOptions plain_options;
-  plain_options.adapt_to_speaker = false;
-  auto plain = Recognizer::create(plain_options);
-  ASSERT_TRUE(plain.has_value()) << plain.error().message();
-  double adapted_sum = 0.0, plain_sum = 0.0;
-  int n = 0;
-  for (const char* voice : {"en-us", "en-029"}) {
-    for (const char* text : kSentences) {
-      auto s = speak(text, {voice});
-      ASSERT_TRUE(s.has_value());
-      const MouthTrack truth = animate(s->phones, s->audio.duration_s());
-      auto a = recognizer().recognize(s->audio);
-      auto p = plain->recognize(s->audio);
-      ASSERT_TRUE(a.has_value() && p.has_value());
-      const Score sa = score(truth, animate(*a, s->audio.duration_s())), sp = score(truth, animate(*p, s->audio.duration_s()));
-      std::printf("%-6s recognized adapted %.3f, not adapted %.3f: %s\n", voice, sa.accuracy, sp.accuracy, text);
-      adapted_sum += sa.accuracy;
-      plain_sum += sp.accuracy;
-      ++n;
-    }
-  }
-  std::printf("mean: adapted %.3f, not adapted %.3f\n", adapted_sum / n, plain_sum / n);
-  EXPECT_GT(adapted_sum / n, plain_sum / n + 0.01);
+  const auto c = compare_adaptation("recognized", [](Recognizer& r, const Spoken& s, const char*) { return r.recognize(s.audio); });
+  ASSERT_EQ(c.n, 8);
+  EXPECT_GT(c.adapted.accuracy, c.plain.accuracy + 0.01);
 }
 
 // pocketsphinx keeps state from one utterance to the next (the cepstral mean, the noise
