@@ -125,7 +125,6 @@ Transform Transform::none(std::span<const int> stream_dims) {
     for (int r = 0; r < n; ++r)
       for (int c = 0; c < n; ++c) t.matrix.push_back(r == c ? 1.0f : 0.0f);
     t.offset.insert(t.offset.end(), std::size_t(n), 0.0f);
-    t.variance_scale.insert(t.variance_scale.end(), std::size_t(n), 1.0f);
   }
   return t;
 }
@@ -181,7 +180,6 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
   // estimate fall short of the shift); kept as each Gaussian's occupancy and sum of frames.
   const std::size_t gaussians = std::size_t(mu.codebooks) * std::size_t(mu.streams) * std::size_t(mu.densities);
   std::vector<double> occupancy(gaussians, 0.0), sum(static_cast<std::size_t>(mu.codebooks) * std::size_t(mu.densities) * std::size_t(dims), 0.0);
-  std::vector<double> sum2(sum.size(), 0.0);  // of squared frames, for the variances' scale
   std::vector<double> log_like(static_cast<std::size_t>(mu.densities));
   auto gaussian = [&](int cb, int s, int g) { return (std::size_t(cb) * std::size_t(mu.streams) + std::size_t(s)) * std::size_t(mu.densities) + std::size_t(g); };
   // The codebooks the frames use, and per pass their means as transformed so far plus each
@@ -203,7 +201,6 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
   for (int pass = 0; pass < std::max(options.iterations, 1); ++pass) {
     std::fill(occupancy.begin(), occupancy.end(), 0.0);
     std::fill(sum.begin(), sum.end(), 0.0);
-    std::fill(sum2.begin(), sum2.end(), 0.0);
     for (int cb = 0; cb < mu.codebooks; ++cb) {
       if (!in_use[std::size_t(cb)]) continue;
       int first = 0;
@@ -239,7 +236,7 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
           float d = 0.0f;
           for (int r = 0; r < n; ++r) {
             const float e = o[first + r] - m[r];
-            d += e * e * iv[r] / t.variance_scale[std::size_t(first + r)];
+            d += e * e * iv[r];
           }
           const double l = log_norm[gaussian(cb, s, g)] - 0.5 * double(d);
           log_like[std::size_t(g)] = l;
@@ -252,11 +249,7 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
           if (post < 1e-3) continue;
           occupancy[gaussian(cb, s, g)] += post;
           double* x = sum.data() + mu.at(cb, s, g);
-          double* x2 = sum2.data() + mu.at(cb, s, g);
-          for (int r = 0; r < n; ++r) {
-            x[r] += post * double(o[first + r]);
-            x2[r] += post * double(o[first + r]) * double(o[first + r]);
-          }
+          for (int r = 0; r < n; ++r) x[r] += post * double(o[first + r]);
         }
         first += n;
       }
@@ -307,26 +300,6 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
         }
         next.offset[std::size_t(first + r)] = float(rhs[std::size_t(k - 1)]);
       }
-      // The variances' scale per dimension: the frames' spread about the new means against the
-      // model's, with prior_frames frames at the model's own.
-      if (options.scale_variances) {
-        for (int r = 0; r < n; ++r) {
-          double spread = 0.0;
-          for (int cb = 0; cb < mu.codebooks; ++cb)
-            for (int g = 0; g < mu.densities; ++g) {
-              const double occ = occupancy[gaussian(cb, s, g)];
-              if (occ < kMinOccupancy) continue;
-              const float* m = mu.values.data() + mu.at(cb, s, g);
-              double x = next.offset[std::size_t(first + r)];
-              for (int c = 0; c < n; ++c) x += double(next.at(s, r, c)) * double(m[c]);
-              const std::size_t at = mu.at(cb, s, g) + std::size_t(r);
-              const double w = 1.0 / std::max(double(var.values[var.at(cb, s, g) + std::size_t(r)]), kVarianceFloor);
-              spread += w * std::max(0.0, sum2[at] - 2.0 * x * sum[at] + x * x * occ);
-            }
-          const double h = (spread + options.prior_frames) / (used + options.prior_frames);
-          if (std::isfinite(h)) next.variance_scale[std::size_t(first + r)] = float(std::clamp(h, 0.1, 10.0));
-        }
-      }
       matrix_at += std::size_t(n) * std::size_t(n);
       first += n;
     }
@@ -354,10 +327,7 @@ std::string mllr_text(const Transform& t) {
       out += number;
     }
     out += "\n";
-    for (int r = 0; r < n; ++r) {
-      std::snprintf(number, sizeof number, "%.7g ", double(t.variance_scale[std::size_t(first + r)]));
-      out += number;
-    }
+    for (int r = 0; r < n; ++r) out += "1 ";  // the variances unchanged
     out += "\n";
     first += n;
   }

@@ -52,13 +52,12 @@ Result<Model> read_model(const std::filesystem::path& hmm_dir);
 // (c[t+3] - c[t-1]) - (c[t+1] - c[t-3]), frames past the ends repeating the end ones.
 std::vector<float> delta_features(std::span<const float> cepstra, int dims);
 
-// New means per stream: mean' = matrix * mean + offset; new variances variance' = variance_scale *
-// variance.
+// New means per stream: mean' = matrix * mean + offset (the variances stay: scaling them too, one
+// factor per dimension, gave 0.865 rather than 0.866 frame accuracy on the corpus).
 struct Transform {
   std::vector<int> stream_dims;
   std::vector<float> matrix;  // per stream its n x n matrix, row-major, streams one after another
   std::vector<float> offset;  // per feature dimension
-  std::vector<float> variance_scale;  // per feature dimension: variance' = scale * variance
   static Transform none(std::span<const int> stream_dims);
   bool identity() const;
   float at(int stream, int row, int column) const;
@@ -69,9 +68,6 @@ struct EstimateOptions {
   bool full = true;           // each stream's full matrix (else only its diagonal)
   double prior_frames = 200;  // how many frames' worth of "no change" the estimate starts from
   int iterations = 3;         // rounds of EM
-  // Also each dimension's variances, by one factor for all Gaussians (on the corpus: 0.865
-  // rather than 0.866 frame accuracy, so off).
-  bool scale_variances = false;
 };
 
 // The transform that best explains `features` (frames x model dims) with each frame's codebook

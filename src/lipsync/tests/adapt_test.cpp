@@ -178,12 +178,12 @@ TEST(Adapt, EstimateRecoversAKnownTransform) {
 }
 
 // The same with a full matrix: a small rotation mixed into the scales is found too (the diagonal
-// estimate cannot hold it), and the frames' tighter spread as a scale of the variances.
+// estimate cannot hold it).
 TEST(Adapt, FullEstimateRecoversAMatrix) {
   std::mt19937 rng(11);
   const adapt::Model m = two_dim_model(16, 0.2f, 0.2f, rng);
   const float A[2][2] = {{1.05f, 0.15f}, {-0.1f, 0.95f}}, b[2] = {0.5f, -0.4f};
-  std::normal_distribution<float> noise(0.0f, 0.3f);  // variance 0.09 where the model says 0.2
+  std::normal_distribution<float> noise(0.0f, 0.3f);
   std::vector<float> features;
   std::vector<int> codebook;
   for (int i = 0; i < 3200; ++i) {
@@ -193,15 +193,11 @@ TEST(Adapt, FullEstimateRecoversAMatrix) {
   }
   adapt::EstimateOptions full;
   full.prior_frames = 0.0;
-  full.scale_variances = true;
   const adapt::Transform t = adapt::estimate(m, features, codebook, full);
   for (int r = 0; r < 2; ++r) {
     for (int c = 0; c < 2; ++c) EXPECT_NEAR(t.at(0, r, c), A[r][c], 0.02) << r << "," << c;
     EXPECT_NEAR(t.offset[std::size_t(r)], b[r], 0.1) << r;
-    EXPECT_NEAR(t.variance_scale[std::size_t(r)], 0.09f / 0.2f, 0.05f) << r;
   }
-  full.scale_variances = false;
-  EXPECT_EQ(adapt::estimate(m, features, codebook, full).variance_scale, (std::vector<float>{1.0f, 1.0f}));
 }
 
 TEST(Adapt, DebiansModelHasACodebookPerPhone) {
