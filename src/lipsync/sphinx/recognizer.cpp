@@ -360,9 +360,8 @@ struct Recognizer::Impl {
   // phone chains with their prior probabilities: a grammar of slot boundary states b0..bn with an
   // optional pause loop on every state; between boundaries one chain of phone words per choice.
   // adapt: align twice, the second time adapted to the speaker by the first (adapt_and_realign);
-  // else once. The aligner's cepstra and untidied phones are given back where asked for.
-  Result<std::vector<TimedPhone>> align_slots(const Audio& audio, const std::vector<Slot>& slots, const Progress& progress, bool adapt,
-                                              std::vector<float>* cepstra_out = nullptr, std::vector<TimedPhone>* raw_out = nullptr) {
+  // else once, with the model as it is.
+  Result<std::vector<TimedPhone>> align_slots(const Audio& audio, const std::vector<Slot>& slots, const Progress& progress, bool adapt) {
     ANIMA_CHECK(start_aligner());
     int states = int(slots.size()) + 1;
     for (const Slot& slot : slots)
@@ -397,8 +396,6 @@ struct Recognizer::Impl {
     std::vector<TimedPhone> raw = segments(aligner, a16.duration_s(), &phone_words, 0.005);
     if (adapt) ANIMA_CHECK(adapt_and_realign(pcm, cepstra, raw, a16.duration_s(), scaled(progress, 0.5, 0.5)));
     std::vector<TimedPhone> out = tidy_alignment(raw);
-    if (cepstra_out) *cepstra_out = std::move(cepstra);
-    if (raw_out) *raw_out = std::move(raw);
     bool any = false;
     for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
     if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
