@@ -129,8 +129,6 @@ Transform Transform::none(std::span<const int> stream_dims) {
   return t;
 }
 
-bool Transform::identity() const { return *this == none(stream_dims); }
-
 float Transform::at(int stream, int row, int column) const {
   std::size_t first = 0;
   for (int s = 0; s < stream; ++s) first += std::size_t(stream_dims[std::size_t(s)]) * std::size_t(stream_dims[std::size_t(s)]);
@@ -260,23 +258,22 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
     // prior_frames average frames that the model already explains (o = mean).
     const double rho = options.prior_frames / used;
     Transform next = t;
+    std::vector<double> G, rhs, xi;
     std::size_t matrix_at = 0;
     int first = 0;
     for (int s = 0; s < mu.streams; ++s) {
-      const int n = mu.stream_dims[std::size_t(s)], k = options.full ? n + 1 : 2;
+      const int n = mu.stream_dims[std::size_t(s)], k = n + 1;  // a row of the matrix and the offset
       for (int r = 0; r < n; ++r) {
-        std::vector<double> G(static_cast<std::size_t>(k * k), 0.0), rhs(static_cast<std::size_t>(k), 0.0), xi(static_cast<std::size_t>(k), 0.0);
+        G.assign(std::size_t(k) * std::size_t(k), 0.0);
+        rhs.assign(std::size_t(k), 0.0);
+        xi.assign(std::size_t(k), 0.0);
         for (int cb = 0; cb < mu.codebooks; ++cb)
           for (int g = 0; g < mu.densities; ++g) {
             const double occ = occupancy[gaussian(cb, s, g)];
             if (occ < kMinOccupancy) continue;
             const float* m = mu.values.data() + mu.at(cb, s, g);
             const double w = 1.0 / std::max(double(var.values[var.at(cb, s, g) + std::size_t(r)]), kVarianceFloor);
-            if (options.full) {
-              for (int c = 0; c < n; ++c) xi[std::size_t(c)] = m[c];
-            } else {
-              xi[0] = m[r];
-            }
+            for (int c = 0; c < n; ++c) xi[std::size_t(c)] = m[c];
             xi[std::size_t(k - 1)] = 1.0;
             const double o_sum = sum[mu.at(cb, s, g) + std::size_t(r)];
             const double wo = w * (o_sum + rho * occ * double(m[r])), wg = (1.0 + rho) * w * occ;
@@ -293,11 +290,7 @@ Transform estimate(const Model& model, std::span<const float> features, std::spa
         for (double v : rhs) finite &= std::isfinite(v);
         if (!finite) continue;
         float* row = next.matrix.data() + matrix_at + std::size_t(r * n);
-        if (options.full) {
-          for (int c = 0; c < n; ++c) row[c] = float(rhs[std::size_t(c)]);
-        } else {
-          row[r] = float(rhs[0]);
-        }
+        for (int c = 0; c < n; ++c) row[c] = float(rhs[std::size_t(c)]);
         next.offset[std::size_t(first + r)] = float(rhs[std::size_t(k - 1)]);
       }
       matrix_at += std::size_t(n) * std::size_t(n);

@@ -59,13 +59,11 @@ struct Transform {
   std::vector<float> matrix;  // per stream its n x n matrix, row-major, streams one after another
   std::vector<float> offset;  // per feature dimension
   static Transform none(std::span<const int> stream_dims);
-  bool identity() const;
   float at(int stream, int row, int column) const;
   bool operator==(const Transform&) const = default;
 };
 
 struct EstimateOptions {
-  bool full = true;           // each stream's full matrix (else only its diagonal)
   double prior_frames = 200;  // how many frames' worth of "no change" the estimate starts from
   int iterations = 3;         // rounds of EM
 };

@@ -155,30 +155,29 @@ TEST(Adapt, EstimateRecoversAKnownTransform) {
     for (int k = 0; k < 2; ++k) features.push_back(scale[k] * m.means.values[std::size_t(2 * g + k)] + offset[k] + 0.2f * noise(rng));
     codebook.push_back(i % 5 == 4 ? -1 : 0);  // some frames not used
   }
-  adapt::EstimateOptions diagonal;
-  diagonal.full = false;
-  diagonal.prior_frames = 0.0;
-  const adapt::Transform t = adapt::estimate(m, features, codebook, diagonal);
+  adapt::EstimateOptions no_prior;
+  no_prior.prior_frames = 0.0;
+  const adapt::Transform t = adapt::estimate(m, features, codebook, no_prior);
   for (int k = 0; k < 2; ++k) {
     EXPECT_NEAR(t.at(0, k, k), scale[k], 0.03) << k;
+    EXPECT_NEAR(t.at(0, k, 1 - k), 0.0f, 0.03) << k;  // the dimensions stay apart
     EXPECT_NEAR(t.offset[std::size_t(k)], offset[k], 0.2) << k;
   }
-  EXPECT_EQ(t.at(0, 0, 1), 0.0f);
-  diagonal.prior_frames = 1e6;
-  const adapt::Transform held = adapt::estimate(m, features, codebook, diagonal);
+  adapt::EstimateOptions strong_prior;
+  strong_prior.prior_frames = 1e6;
+  const adapt::Transform held = adapt::estimate(m, features, codebook, strong_prior);
   for (int k = 0; k < 2; ++k) {
     EXPECT_NEAR(held.at(0, k, k), 1.0f, 0.01) << k;
     EXPECT_NEAR(held.offset[std::size_t(k)], 0.0f, 0.05) << k;
   }
-  EXPECT_FALSE(t.identity());
+  EXPECT_NE(t, adapt::Transform::none(m.means.stream_dims));
   // Text for pocketsphinx: one class, one stream of 2, the matrix, offsets and unit variance scales.
   EXPECT_EQ(adapt::mllr_text(adapt::Transform::none(m.means.stream_dims)), "1\n1\n2\n1 0 \n0 1 \n0 0 \n1 1 \n");
   std::vector<int> none(codebook.size(), -1);
-  EXPECT_TRUE(adapt::estimate(m, features, none).identity());
+  EXPECT_EQ(adapt::estimate(m, features, none), adapt::Transform::none(m.means.stream_dims));
 }
 
-// The same with a full matrix: a small rotation mixed into the scales is found too (the diagonal
-// estimate cannot hold it).
+// A small rotation mixed into the scales is found too.
 TEST(Adapt, FullEstimateRecoversAMatrix) {
   std::mt19937 rng(11);
   const adapt::Model m = two_dim_model(16, 0.2f, 0.2f, rng);
@@ -191,9 +190,9 @@ TEST(Adapt, FullEstimateRecoversAMatrix) {
     for (int r = 0; r < 2; ++r) features.push_back(A[r][0] * mean[0] + A[r][1] * mean[1] + b[r] + noise(rng));
     codebook.push_back(0);
   }
-  adapt::EstimateOptions full;
-  full.prior_frames = 0.0;
-  const adapt::Transform t = adapt::estimate(m, features, codebook, full);
+  adapt::EstimateOptions no_prior;
+  no_prior.prior_frames = 0.0;
+  const adapt::Transform t = adapt::estimate(m, features, codebook, no_prior);
   for (int r = 0; r < 2; ++r) {
     for (int c = 0; c < 2; ++c) EXPECT_NEAR(t.at(0, r, c), A[r][c], 0.02) << r << "," << c;
     EXPECT_NEAR(t.offset[std::size_t(r)], b[r], 0.1) << r;
