@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "anima/procedural/head.h"
+#include "head_wrinkles.h"
 #include "material.h"
 #include "sdf_mesh.h"
 
@@ -560,6 +561,8 @@ Result<Asset> make_head(const HeadOptions& options) {
   }
   mesh.positions = std::move(pos);
   mesh.colors = std::move(colours);
+  mesh.uvs.reserve(n);
+  for (const vec3& p : mesh.positions) mesh.uvs.push_back(head_uv(p));
 
   // Morph targets: offsets where a target moves a vertex at all (zero elsewhere). Normals go
   // through the deformation's Jacobian (n' ~ J^-T n, by central differences of the field), so
@@ -602,6 +605,8 @@ Result<Asset> make_head(const HeadOptions& options) {
   asset.meshes.push_back(std::move(mesh));
 
   asset.materials.push_back(detail::plain_material("skin", vec3(0.68f, 0.47f, 0.36f), 0.55f));
+  asset.images.push_back(make_head_wrinkle_image(512));
+  asset.materials.back().wrinkle_image = 0;
   asset.materials.push_back(detail::plain_material("eye", vec3(1.0f), 0.12f));
   asset.materials.push_back(detail::plain_material("teeth", vec3(1.0f), 0.35f));
   ANIMA_CHECK(asset.validate());

@@ -137,6 +137,12 @@ Result<FaceDemoOutputs> render_face_demo(const Asset& head, const FaceDemoSettin
   options.grid = false;
   options.clear_color = vec3(0.2f, 0.22f, 0.26f);
   ANIMA_TRY(auto renderer, SceneRenderer::create(*context, head, options));
+  // Wrinkles as the expressions make them (the head's wrinkle map, by region).
+  const auto wrinkle_drivers = procedural::head_wrinkle_drivers();
+  const bool wrinkled = !mesh.uvs.empty() && !mesh.submeshes.empty() && head.materials.size() > std::size_t(mesh.submeshes[0].material) &&
+                        head.materials[std::size_t(mesh.submeshes[0].material)].wrinkle_image >= 0;
+  if (wrinkled) ANIMA_CHECK(renderer->set_wrinkle_masks(0, procedural::head_wrinkle_masks(mesh)));
+  std::array<float, 4> wrinkles{};
   ANIMA_TRY(DemoFrameSink sink, DemoFrameSink::open(outputs.video, settings.width, settings.height, settings.fps, frames, settings.sheet_frames,
                                                    settings.progress ? "demo face: rendering frames" : nullptr, settings.sound));
 
@@ -169,6 +175,11 @@ Result<FaceDemoOutputs> render_face_demo(const Asset& head, const FaceDemoSettin
     const face::FaceState state = controller.evaluate(t);
     rig.apply(state.controls, nullptr, weights);
     ANIMA_CHECK(renderer->set_morph_weights(0, weights));
+    if (wrinkled) {
+      ANIMA_CHECK(skin::wrinkle_weights(wrinkle_drivers, mesh, weights, head.skeleton, local, wrinkles));
+      ANIMA_CHECK(renderer->set_wrinkle_weights(0, wrinkles));
+      for (std::size_t r = 0; r < wrinkles.size(); ++r) stats.max_wrinkles[r] = std::max(stats.max_wrinkles[r], wrinkles[r]);
+    }
     ANIMA_CHECK(renderer->set_pose(model));
     ANIMA_CHECK(renderer->render(camera, frame));
     ANIMA_CHECK(sink.add(frame));

@@ -229,6 +229,8 @@ int run_demo_face(const FaceOptions& opt) {
                              {"shut_lid_gap_max_m", round_to(s.shut_lid_gap_max_m, 1e5)},
                              {"open_lid_gap_max_m", round_to(s.open_lid_gap_max_m, 1e5)},
                              {"max_smile", round_to(s.max_smile, 1e3)},
+                             {"max_wrinkles", {{"forehead", round_to(s.max_wrinkles[0], 1e3)}, {"brows", round_to(s.max_wrinkles[1], 1e3)},
+                                               {"smile_l", round_to(s.max_wrinkles[2], 1e3)}, {"smile_r", round_to(s.max_wrinkles[3], 1e3)}}},
                              {"sound", sound.string()},
                              {"video", outputs->video.string()},
                              {"sheet", outputs->sheet.string()}};

@@ -333,3 +333,96 @@ TEST(Head, TargetNormalsStayUnit) {
 
 }  // namespace
 }  // namespace anima
+
+namespace anima {
+namespace {
+
+// The skin vertex nearest (x, y) among those facing the front (the face, not the back of the head).
+std::uint32_t front_vertex(float x, float y) {
+  const std::vector<int> part = vertex_submesh();
+  std::uint32_t best = 0;
+  float best_d = 1e9f;
+  for (std::uint32_t v = 0; v < mesh().vertex_count(); ++v) {
+    const vec3& p = mesh().positions[v];
+    if (part[v] != 0 || mesh().normals[v].z < 0.5f) continue;
+    const float d = glm::length(vec2(p.x - x, p.y - y));
+    if (d < best_d) best_d = d, best = v;
+  }
+  return best;
+}
+
+TEST(Head, WrinkleMapMasksAndDrivers) {
+  // The map: the skin's alone; tangent-space normals, mirrored left to right as the creases are;
+  // flat away from them, tilted on them.
+  ASSERT_EQ(head().images.size(), 1u);
+  EXPECT_EQ(head().materials.at(0).wrinkle_image, 0);
+  EXPECT_EQ(head().materials.at(1).wrinkle_image, -1);
+  EXPECT_EQ(head().materials.at(2).wrinkle_image, -1);
+  const Image& map = head().images[0];
+  ASSERT_EQ(map.width, 512);
+  ASSERT_EQ(map.height, 512);
+  ASSERT_EQ(mesh().uvs.size(), mesh().vertex_count());
+  auto texel = [&](vec2 uv) {
+    const int c = std::clamp(int(uv.x * float(map.width)), 0, map.width - 1), r = std::clamp(int(uv.y * float(map.height)), 0, map.height - 1);
+    const std::uint8_t* px = &map.rgba8[(std::size_t(r) * std::size_t(map.width) + std::size_t(c)) * 4];
+    return vec3(px[0], px[1], px[2]) / 255.0f * 2.0f - 1.0f;
+  };
+  int asymmetric = 0;
+  float steepest_forehead = 0.0f;
+  for (int r = 0; r < map.height; ++r)
+    for (int c = 0; c < map.width; ++c) {
+      const std::uint8_t* a = &map.rgba8[(std::size_t(r) * 512 + std::size_t(c)) * 4];
+      const std::uint8_t* b = &map.rgba8[(std::size_t(r) * 512 + std::size_t(511 - c)) * 4];
+      if (std::abs(int(a[0]) + int(b[0]) - 255) > 2 || std::abs(int(a[1]) - int(b[1])) > 1 || std::abs(int(a[2]) - int(b[2])) > 1) ++asymmetric;
+    }
+  EXPECT_EQ(asymmetric, 0);
+  // The forehead lines lie on the forehead: somewhere between brows and hairline over the left
+  // brow the map tilts by more than 15 degrees.
+  for (float y = 0.193f; y < 0.214f; y += 0.0002f) {
+    const vec3 n = texel(mesh().uvs[front_vertex(0.028f, y)]);
+    steepest_forehead = std::max(steepest_forehead, glm::degrees(std::acos(std::clamp(n.z / glm::length(n), -1.0f, 1.0f))));
+  }
+  EXPECT_GT(steepest_forehead, 15.0f);
+  for (const vec2 flat : {vec2(0.0f, 0.075f), vec2(0.05f, 0.135f), vec2(0.0f, 0.15f)}) {  // chin, cheek, the nose's ridge
+    const vec3 n = texel(mesh().uvs[front_vertex(flat.x, flat.y)]);
+    EXPECT_LT(glm::length(vec2(n)), 0.02f) << flat.x << ", " << flat.y;
+  }
+
+  // The masks: one region each where its lines are, nothing elsewhere or off the skin.
+  const std::vector<vec4> masks = procedural::head_wrinkle_masks(mesh());
+  ASSERT_EQ(masks.size(), mesh().vertex_count());
+  auto mask_at = [&](float x, float y) { return masks[front_vertex(x, y)]; };
+  const vec4 forehead = mask_at(0.028f, 0.203f), between = mask_at(0.0f, 0.185f), crow_l = mask_at(0.055f, 0.163f), crow_r = mask_at(-0.055f, 0.163f),
+             fold_l = mask_at(0.032f, 0.11f), chin = mask_at(0.0f, 0.075f);
+  EXPECT_GT(forehead[0], 0.9f);
+  EXPECT_EQ(forehead[1] + forehead[2] + forehead[3], 0.0f);
+  EXPECT_GT(between[1], 0.9f);
+  EXPECT_EQ(between[0] + between[2] + between[3], 0.0f);
+  EXPECT_GT(crow_l[2], 0.5f);
+  EXPECT_EQ(crow_l[3], 0.0f);
+  EXPECT_GT(crow_r[3], 0.5f);
+  EXPECT_EQ(crow_r[2], 0.0f);
+  EXPECT_GT(fold_l[2], 0.5f);
+  EXPECT_EQ(chin, vec4(0.0f));
+  const std::vector<int> part = vertex_submesh();
+  float off_skin = 0.0f;
+  for (std::size_t v = 0; v < masks.size(); ++v)
+    if (part[v] != 0) off_skin = std::max({off_skin, masks[v].x, masks[v].y, masks[v].z, masks[v].w});
+  EXPECT_EQ(off_skin, 0.0f);
+
+  // The drivers: each region from its expression's morph target.
+  const auto drivers = procedural::head_wrinkle_drivers();
+  std::vector<float> weights(mesh().morph_targets.size(), 0.0f);
+  weights[std::size_t(target("brow_inner_up"))] = 0.5f;
+  weights[std::size_t(target("smile_r"))] = 1.0f;
+  weights[std::size_t(target("brow_down_l"))] = 0.4f;
+  std::array<float, 4> w{};
+  ASSERT_TRUE(skin::wrinkle_weights(drivers, mesh(), weights, head().skeleton, {}, w));
+  EXPECT_FLOAT_EQ(w[0], 0.5f);
+  EXPECT_FLOAT_EQ(w[1], 0.5f);  // lowered brows crease sooner (scale 1.25)
+  EXPECT_FLOAT_EQ(w[2], 0.0f);
+  EXPECT_FLOAT_EQ(w[3], 1.0f);
+}
+
+}  // namespace
+}  // namespace anima

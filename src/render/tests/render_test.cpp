@@ -11,6 +11,7 @@
 
 #include "anima/core/test_support.h"
 #include "anima/io/io.h"
+#include "anima/procedural/head.h"
 #include "anima/procedural/humanoid.h"
 #include "anima/render/camera.h"
 #include "anima/render/context.h"
@@ -372,6 +373,66 @@ TEST(Render, ProceduralHumanoid) {
   Image im;
   ASSERT_TRUE((*renderer)->render(rest_camera(*asset), im));
   expect_framed(im, "procedural humanoid");
+}
+
+// The procedural head's wrinkle map: each region's lines show where that region is, and only
+// with its weight (the pixels that change: forehead lines above the eyes, smile lines on their
+// own side of the face, the head's left being the picture's right from the front).
+TEST(Render, ProceduralHeadWrinklesShowInTheirRegions) {
+  REQUIRE_EGL();
+  auto head = procedural::make_head({1});
+  ASSERT_TRUE(head) << head.error().message();
+  auto renderer = SceneRenderer::create(*ctx, *head, test_options());
+  ASSERT_TRUE(renderer) << renderer.error().message();
+  ASSERT_TRUE((*renderer)->set_wrinkle_masks(0, procedural::head_wrinkle_masks(head->meshes[0])));
+  const procedural::HeadLandmarks marks = procedural::head_landmarks();
+  Camera camera;
+  camera.target = vec3(0.0f, 0.155f, 0.03f);
+  camera.eye = vec3(0.0f, 0.16f, 0.62f);
+  camera.fov_y_deg = 30.0f;
+  camera.near_m = 0.05f;
+  auto shot = [&](std::array<float, 4> w) {
+    Image im;
+    EXPECT_TRUE((*renderer)->set_wrinkle_weights(0, w));
+    EXPECT_TRUE((*renderer)->render(camera, im));
+    return im;
+  };
+  const Image rest = shot({0, 0, 0, 0});
+  // The changed pixels' rows and columns, and their count.
+  struct Changed {
+    int count = 0, y0 = kH, y1 = -1, x0 = kW, x1 = -1;
+  };
+  auto changed = [&](const Image& im) {
+    Changed c;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        int d = 0;
+        for (int k = 0; k < 3; ++k) {
+          const std::size_t i = (std::size_t(y) * kW + std::size_t(x)) * 4 + std::size_t(k);
+          d = std::max(d, std::abs(int(im.rgba8[i]) - int(rest.rgba8[i])));
+        }
+        if (d <= 6) continue;
+        ++c.count;
+        c.y0 = std::min(c.y0, y), c.y1 = std::max(c.y1, y), c.x0 = std::min(c.x0, x), c.x1 = std::max(c.x1, x);
+      }
+    return c;
+  };
+  const vec2 eye_l = project(camera, marks.eye_l), eye_r = project(camera, marks.eye_r), mouth = project(camera, marks.mouth);
+  const Changed forehead = changed(shot({1, 0, 0, 0})), brows = changed(shot({0, 1, 0, 0}));
+  const Changed smile_l = changed(shot({0, 0, 1, 0})), smile_r = changed(shot({0, 0, 0, 1}));
+  std::printf("[ render   ] head wrinkles: forehead %d px (rows %d-%d; eyes at %.0f), brows %d px, smile_l %d px (columns %d-%d), "
+              "smile_r %d px (columns %d-%d; the face's middle at %.0f)\n",
+              forehead.count, forehead.y0, forehead.y1, eye_l.y, brows.count, smile_l.count, smile_l.x0, smile_l.x1, smile_r.count,
+              smile_r.x0, smile_r.x1, mouth.x);
+  EXPECT_EQ(changed(shot({0, 0, 0, 0})).count, 0);
+  for (const Changed* c : {&forehead, &brows, &smile_l, &smile_r}) EXPECT_GT(c->count, 40);
+  EXPECT_LT(forehead.y1, eye_l.y);                     // all above the eyes
+  EXPECT_LT(brows.y1, eye_l.y);                        // between the brows and on the nose's bridge
+  EXPECT_GT(brows.x0, eye_r.x);
+  EXPECT_LT(brows.x1, eye_l.x);
+  EXPECT_GT(smile_l.x0, mouth.x);  // each on its own side
+  EXPECT_LT(smile_r.x1, mouth.x);
+  EXPECT_GT(smile_l.y1, mouth.y - 0.25f * (mouth.y - eye_l.y));    // the fold reaches down to the mouth
 }
 
 TEST(Render, CesiumManFromGltf) {

@@ -514,6 +514,12 @@ TEST(Cli, DemoFaceShutsTheLipsOnEveryClosureAndOpensThemWide) {
   EXPECT_GT(j["open_lid_gap_max_m"].get<double>(), 0.008);
   EXPECT_LT(j["open_lid_gap_max_m"].get<double>(), 0.016);
   EXPECT_GT(j["max_smile"].get<double>(), 0.5);
+  // The wrinkle map follows: smile lines on both sides with the smiles, forehead lines with the
+  // surprise's raised brows, no frown lines (no emotion lowers the brows).
+  EXPECT_GT(j["max_wrinkles"]["smile_l"].get<double>(), 0.5);
+  EXPECT_GT(j["max_wrinkles"]["smile_r"].get<double>(), 0.5);
+  EXPECT_GT(j["max_wrinkles"]["forehead"].get<double>(), 0.5);
+  EXPECT_LT(j["max_wrinkles"]["brows"].get<double>(), 0.05);
   EXPECT_EQ(j["emotion_changes"].get<int>(), 3);
   EXPECT_TRUE(fs::exists(j["sheet"].get<std::string>()));
   EXPECT_TRUE(fs::exists(j["sound"].get<std::string>()));

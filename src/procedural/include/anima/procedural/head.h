@@ -15,9 +15,14 @@
 // Conventions: metres, y up, facing +z, the head's left is +x. Joints: neck (root, at the base
 // of the neck, y = 0), head (the skull's pivot), eye_l, eye_r (the eyeballs' centres). Rest
 // rotations are identity. One mesh, three submeshes: skin (material 0; vertex colours for lips,
-// brows, hair and the mouth's inside), eyes (material 1), teeth and tongue (material 2).
+// brows, hair and the mouth's inside; a wrinkle map, below), eyes (material 1), teeth and tongue
+// (material 2). The UVs are the face seen from the front.
+#include <array>
+#include <vector>
+
 #include "anima/core/result.h"
 #include "anima/skin/asset.h"
+#include "anima/skin/wrinkles.h"
 
 namespace anima::procedural {
 
@@ -42,5 +47,17 @@ Skeleton make_head_skeleton();
 // The head with its morph targets (all weights 0 at rest), materials and skin weights (the
 // neck blends from the neck joint into the head joint; eyeballs follow their eye joints).
 Result<Asset> make_head(const HeadOptions& options = {});
+
+// Wrinkle maps (the book's chapter; skin/wrinkles.h, SceneRenderer::set_wrinkle_weights): the
+// skin's material has a wrinkle normal map (Asset::images) with the creases expressions make,
+// in four regions, each shown as the morph target that makes it: forehead lines as the brows
+// rise (brow_inner_up), frown lines between the brows and across the nose's bridge as they come
+// down (brow_down_l), crow's feet and the fold from nose to mouth corner on each side as it
+// smiles (smile_l, smile_r).
+enum HeadWrinkleRegion : int { kWrinkleForehead = 0, kWrinkleBrows = 1, kWrinkleSmileL = 2, kWrinkleSmileR = 3 };
+std::array<skin::WrinkleDriver, skin::kWrinkleRegions> head_wrinkle_drivers();
+// The region masks for SceneRenderer::set_wrinkle_masks: one per vertex of make_head's mesh,
+// from its rest positions; zero off the skin and outside the regions.
+std::vector<vec4> head_wrinkle_masks(const SkinnedMesh& head);
 
 }  // namespace anima::procedural

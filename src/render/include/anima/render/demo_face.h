@@ -7,6 +7,7 @@
 // morphed mesh: how far the lips and the lids are apart when they should be shut or open.
 
 #include <cstdint>
+#include <array>
 #include <filesystem>
 #include <vector>
 
@@ -48,6 +49,9 @@ struct FaceDemoStats {
   int shut_frames = 0;
   float shut_lid_gap_max_m = 0.0f, open_lid_gap_max_m = 0.0f;
   float max_smile = 0.0f;  // the largest smile_l control
+  // The largest wrinkle-map weight of each region (procedural::HeadWrinkleRegion: forehead,
+  // brows, left and right smile), from the morph weights each frame.
+  std::array<float, 4> max_wrinkles{};
 };
 
 struct FaceDemoOutputs {
