@@ -169,7 +169,11 @@ vec3 turn_lids(const vec3& q, float close, float lower_up) {
 // jaw and behind the hinge.
 float jaw_share(const vec3& p) {
   const float split_y = kSlitY + (kJawHinge.y - kSlitY) * smoothstep(0.03f, -0.005f, p.z);
-  const float band = 0.001f + 0.019f * smoothstep(kMouthCornerX - 0.002f, kMouthCornerX + 0.02f, std::abs(p.x));
+  // The split: sharp (1 mm) between the lips, whose parting is 2.4 mm; wider toward the corners
+  // and behind the lips, where the cavity's walls take the turn over 14 mm (cut sharply, the
+  // edges across the cut stretched 17 times into slivers that showed as streaks).
+  const float band = std::max(0.001f + 0.019f * smoothstep(kMouthCornerX - 0.002f, kMouthCornerX + 0.02f, std::abs(p.x)),
+                              0.014f * smoothstep(0.078f, 0.066f, p.z));
   const float below = smoothstep(-0.5f * band, 0.5f * band, split_y - p.y);
   const float jaw_line = 0.05f + 0.045f * smoothstep(0.07f, -0.01f, p.z);
   // Over 6 cm: the turn may change by less than the angle it spans seen from the hinge (about

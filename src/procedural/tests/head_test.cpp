@@ -250,6 +250,32 @@ TEST(Head, JawOpenTurnsTheLowerFace) {
   EXPECT_GT(lip_gap(open), 0.02f);
 }
 
+// Inside the mouth, behind the lips, the jaw's turn is spread over the cavity's walls rather than
+// cut at the lips' parting: no edge there stretches to a sliver (split sharply, the walls' edges
+// that crossed it stretched 17 times and showed as streaks).
+TEST(Head, JawOpenStretchesTheMouthsInsideEvenly) {
+  const HeadLandmarks l = procedural::head_landmarks();
+  const std::vector<int> sub = vertex_submesh();
+  const std::vector<vec3> open = morphed({{"jaw_open", 1.0f}});
+  const SkinnedMesh& m = mesh();
+  float worst = 0.0f;
+  int edges = 0;
+  for (std::uint32_t t = m.submeshes[0].first_index; t + 2 < m.submeshes[0].first_index + m.submeshes[0].index_count; t += 3)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = m.indices[t + std::uint32_t(k)], b = m.indices[t + std::uint32_t((k + 1) % 3)];
+      const vec3 mid = 0.5f * (m.positions[a] + m.positions[b]);
+      // The cavity behind the lips: in the mouth's opening, deeper than the lips' inner edge.
+      if (sub[a] != 0 || std::abs(mid.x) > 0.03f || std::abs(mid.y - l.mouth.y) > 0.014f || mid.z > 0.066f || mid.z < 0.03f) continue;
+      const float rest = glm::length(m.positions[a] - m.positions[b]);
+      if (rest < 1e-5f) continue;
+      ++edges;
+      worst = std::max(worst, glm::length(open[a] - open[b]) / rest);
+    }
+  std::printf("[ head     ] jaw open: %d edges inside the mouth, the most stretched %.2f times\n", edges, worst);
+  EXPECT_GT(edges, 500);
+  EXPECT_LT(worst, 4.0f);
+}
+
 // Left and right targets mirror each other and stay on their side: the centre and the total
 // of each offset field over the surface (weighted by vertex area, so the two sides' different
 // triangulations do not count); the look targets turn only their eyeball, by the angles the
