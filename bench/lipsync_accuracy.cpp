@@ -6,12 +6,16 @@
 // (model loading counted apart), for each voice and pooled. The constant-B floor is printed
 // beside every score.
 //   build/bench/lipsync_accuracy [--sentences 50] [--voices en-us,en,...] [--json]
+// --pause S instead times recognition of two sentences S seconds apart, the long pause cut out
+// (RecognizerOptions::split_pause_s) and not.
+//   build/bench/lipsync_accuracy --pause 20
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <ctime>
 #include <cstdio>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -62,6 +66,70 @@ nlohmann::json report(const char* name, Pooled& p) {
           {"floor_accuracy", floor.accuracy}, {"floor_kappa", floor.kappa}, {"floor_tolerant_accuracy", floor.tolerant_accuracy}};
 }
 
+// CPU of recognizing two sentences `pause_s` apart (silence between), with the pause cut out and
+// without; both recognizers loaded and warmed first.
+int time_pause(double pause_s, bool json) {
+  auto a = speak(bench::kLipsyncSentences[0], {"en-us"});
+  auto b = speak(bench::kLipsyncSentences[1], {"en-us"});
+  if (!a || !b) {
+    std::fprintf(stderr, "lipsync_accuracy: %s\n", (!a ? a : b).error().message().c_str());
+    return 1;
+  }
+  // The pause: a quiet room's noise (-60 dBFS), as in a recording.
+  Audio both = a->audio;
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  for (std::size_t i = 0; i < std::size_t(pause_s * both.sample_rate); ++i) both.samples.push_back(noise(rng));
+  both.samples.insert(both.samples.end(), b->audio.samples.begin(), b->audio.samples.end());
+  std::vector<TimedPhone> truth_phones = a->phones;
+  const double b_at = a->audio.duration_s() + double(std::size_t(pause_s * both.sample_rate)) / both.sample_rate;
+  for (TimedPhone p : b->phones) truth_phones.push_back({p.phone, p.start_s + b_at, p.end_s + b_at});
+  const MouthTrack truth = animate(truth_phones, both.duration_s());
+  RecognizerOptions uncut;
+  uncut.split_pause_s = 0.0;
+  auto cut_recognizer = Recognizer::create(), uncut_recognizer = Recognizer::create(uncut);
+  if (!cut_recognizer || !uncut_recognizer) {
+    std::fprintf(stderr, "lipsync_accuracy: %s\n", (!cut_recognizer ? cut_recognizer : uncut_recognizer).error().message().c_str());
+    return 1;
+  }
+  double cpu[2] = {0.0, 0.0}, accuracy[2] = {0.0, 0.0};
+  std::size_t phones[2] = {0, 0};
+  Recognizer* recognizers[2] = {&*cut_recognizer, &*uncut_recognizer};
+  for (int k = 0; k < 2; ++k) {
+    (void)recognizers[k]->recognize(a->audio);  // loads the models
+    const double t0 = cpu_seconds();
+    auto heard = recognizers[k]->recognize(both);
+    cpu[k] = cpu_seconds() - t0;
+    if (!heard) {
+      std::fprintf(stderr, "lipsync_accuracy: %s\n", heard.error().message().c_str());
+      return 1;
+    }
+    for (const TimedPhone& p : *heard) phones[k] += p.phone != Phone::kSilence;
+    accuracy[k] = score(truth, animate(*heard, both.duration_s())).accuracy;
+  }
+  // With the transcript (never cut).
+  const std::string dialog = std::string(bench::kLipsyncSentences[0]) + " " + bench::kLipsyncSentences[1];
+  double aligned_accuracy = 0.0, aligned_cpu = 0.0;
+  {
+    const double t0 = cpu_seconds();
+    auto aligned = cut_recognizer->align(both, dialog);
+    aligned_cpu = cpu_seconds() - t0;
+    if (aligned) aligned_accuracy = score(truth, animate(*aligned, both.duration_s())).accuracy;
+  }
+  const double speech = a->audio.duration_s() + b->audio.duration_s();
+  std::printf("aligned: %.2f s of CPU, frame accuracy %.3f\n", aligned_cpu, aligned_accuracy);
+  std::printf("two sentences (%.1f s of speech) %.1f s apart: recognized in %.2f s of CPU with the pause cut out, %.2f s without "
+              "(%.2fx); %zu and %zu phones, frame accuracy %.3f and %.3f\n",
+              speech, pause_s, cpu[0], cpu[1], cpu[1] / cpu[0], phones[0], phones[1], accuracy[0], accuracy[1]);
+  if (json)
+    std::printf("%s\n", nlohmann::json{{"speech_s", speech}, {"pause_s", pause_s}, {"cpu_cut_s", cpu[0]}, {"cpu_uncut_s", cpu[1]},
+                                        {"phones_cut", phones[0]}, {"phones_uncut", phones[1]},
+                                        {"accuracy_cut", accuracy[0]}, {"accuracy_uncut", accuracy[1]}}
+                              .dump(2)
+                              .c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -72,7 +140,10 @@ int main(int argc, char** argv) {
   app.add_option("--sentences", sentences, "How many of the 50 sentences")->check(CLI::Range(1, 50));
   app.add_option("--voices", voices, "espeak-ng voices, comma-separated");
   app.add_flag("--json", json, "Print the scores as JSON too");
+  double pause_s = 0.0;
+  app.add_option("--pause", pause_s, "Only time two sentences this many seconds apart, cut at the pause and not")->check(CLI::Range(0.0, 600.0));
   CLI11_PARSE(app, argc, argv);
+  if (pause_s > 0.0) return time_pause(pause_s, json);
 
   const double load_start = cpu_seconds();
   auto recognizer = Recognizer::create();

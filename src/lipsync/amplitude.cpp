@@ -45,6 +45,45 @@ std::vector<char> detect_voice(const Audio& audio, const VoiceOptions& o) {
   return speech;
 }
 
+std::vector<AudioPart> speech_parts(const Audio& audio, const SplitOptions& o) {
+  const double duration = audio.duration_s();
+  const std::vector<AudioPart> whole{{0.0, duration}};
+  if (!(o.min_pause_s > 0.0) || !(o.margin_s >= 0.0) || duration <= 0.0) return whole;
+  constexpr double kFrame = 0.01;
+  VoiceOptions voice;
+  voice.frame_s = kFrame;
+  voice.speech_above_floor_db = o.above_floor_db;
+  voice.min_pause_s = o.min_pause_s;  // shorter quiet runs count as speech
+  const std::vector<char> speech = detect_voice(audio, voice);
+  std::vector<AudioPart> parts;
+  for (std::size_t i = 0; i < speech.size();) {
+    if (!speech[i]) { ++i; continue; }
+    std::size_t j = i;
+    while (j < speech.size() && speech[j]) ++j;
+    parts.push_back({double(i) * kFrame, double(j) * kFrame});
+    i = j;
+  }
+  if (parts.empty()) return whole;
+  // Quiet runs shorter than a pause at either end stay with their part; the rest of a pause is
+  // cut, but for the margins.
+  const double min_pause = double(std::lround(o.min_pause_s / kFrame)) * kFrame - 1e-9;
+  parts.front().start_s = parts.front().start_s < min_pause ? 0.0 : parts.front().start_s - o.margin_s;
+  parts.back().end_s = duration - parts.back().end_s < min_pause ? duration : parts.back().end_s + o.margin_s;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    if (k > 0) parts[k].start_s -= o.margin_s;
+    if (k + 1 < parts.size()) parts[k].end_s += o.margin_s;
+    parts[k].start_s = std::clamp(parts[k].start_s, 0.0, duration);
+    parts[k].end_s = std::clamp(parts[k].end_s, 0.0, duration);
+  }
+  // Margins wider than half a pause make parts overlap: those join.
+  std::vector<AudioPart> joined;
+  for (const AudioPart& p : parts) {
+    if (!joined.empty() && p.start_s <= joined.back().end_s) joined.back().end_s = std::max(joined.back().end_s, p.end_s);
+    else joined.push_back(p);
+  }
+  return joined;
+}
+
 MouthTrack amplitude_track(const Audio& audio, const VoiceOptions& voice, const AnimationOptions& animation) {
   const std::vector<double> db = frame_db(audio, voice.frame_s);
   const std::vector<char> speech = detect_voice(audio, voice);

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "anima/lipsync/amplitude.h"
 #include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/burst.h"
 #include "anima/lipsync/espeak.h"
@@ -314,6 +315,8 @@ struct Recognizer::Impl {
   std::unordered_map<std::string, Phone> phone_words;
   std::optional<adapt::Model> model;  // for speaker adaptation, read on first use
 
+  Result<std::vector<TimedPhone>> recognize_part(const Audio& a16, const Progress& progress);
+
   ~Impl() {
     if (phones) ps_free(phones);
     if (aligner) ps_free(aligner);
@@ -504,11 +507,12 @@ Result<Recognizer> Recognizer::create(const RecognizerOptions& options) {
   return Recognizer(std::move(impl));
 }
 
-Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const Progress& progress) {
-  Impl& impl = *impl_;
+// One part of the audio (16 kHz) between long pauses: recognized, adapted to the speaker,
+// recognized again and re-aligned.
+Result<std::vector<TimedPhone>> Recognizer::Impl::recognize_part(const Audio& a16, const Progress& progress) {
+  Impl& impl = *this;
   const RecognizerOptions& o = impl.options;
   ANIMA_CHECK(impl.start_phones());
-  ANIMA_TRY(const Audio a16, resample(audio, 16000));
   const std::vector<short> pcm = pcm16(a16);
   // Each pass (recognition, recognition adapted, re-alignment) takes about the same CPU.
   const bool adapt = o.realign && o.adapt_to_speaker;
@@ -554,6 +558,43 @@ Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const 
     for (TimedPhone& p : *aligned)
       if (p.phone == Phone::kP || p.phone == Phone::kT || p.phone == Phone::kK) p.phone = place_from_burst(p.phone, burst_centroid_hz(a16, p.start_s, p.end_s));
   return aligned;
+}
+
+Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const Progress& progress) {
+  const RecognizerOptions& o = impl_->options;
+  ANIMA_TRY(const Audio a16, resample(audio, 16000));
+  const double duration = a16.duration_s();
+  SplitOptions split;
+  split.min_pause_s = o.split_pause_s;
+  const std::vector<AudioPart> parts = o.split_pause_s > 0.0 ? speech_parts(a16, split) : std::vector<AudioPart>{{0.0, duration}};
+  if (parts.size() == 1 && parts[0].start_s <= 0.0 && parts[0].end_s >= duration) return impl_->recognize_part(a16, progress);
+  // Each part on its own, the pauses between them silence.
+  double speech = 0.0, done = 0.0;
+  for (const AudioPart& p : parts) speech += p.end_s - p.start_s;
+  std::vector<TimedPhone> out;
+  auto add = [&](TimedPhone p) {
+    if (!(p.end_s > p.start_s)) return;
+    if (!out.empty() && out.back().phone == Phone::kSilence && p.phone == Phone::kSilence) out.back().end_s = p.end_s;
+    else out.push_back(p);
+  };
+  double at = 0.0;
+  for (const AudioPart& part : parts) {
+    const auto first = std::size_t(std::lround(part.start_s * a16.sample_rate)), last = std::size_t(std::lround(part.end_s * a16.sample_rate));
+    Audio piece;
+    piece.sample_rate = a16.sample_rate;
+    piece.samples.assign(a16.samples.begin() + std::ptrdiff_t(std::min(first, a16.samples.size())),
+                         a16.samples.begin() + std::ptrdiff_t(std::min(last, a16.samples.size())));
+    const double share = speech > 0.0 ? (part.end_s - part.start_s) / speech : 0.0;
+    ANIMA_TRY(const std::vector<TimedPhone> phones, impl_->recognize_part(piece, scaled(progress, done, share)));
+    done += share;
+    const double offset = double(first) / a16.sample_rate;
+    add({Phone::kSilence, at, offset});
+    for (TimedPhone p : phones) add({p.phone, p.start_s + offset, std::min(p.end_s + offset, duration)});
+    at = std::max(at, out.empty() ? offset : out.back().end_s);
+  }
+  add({Phone::kSilence, at, duration});
+  if (progress) progress(1.0);
+  return out;
 }
 
 std::vector<std::vector<Phone>> Recognizer::pronunciations(std::string_view word, bool* guessed) {

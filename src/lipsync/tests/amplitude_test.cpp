@@ -80,3 +80,51 @@ TEST(Amplitude, SilenceAndEmptyAudioRest) {
 }
 
 }  // namespace
+
+namespace {
+
+// A test recording: runs of a 200 Hz tone (at `db` dBFS; -200: only the noise) over -60 dBFS noise.
+Audio tones(const std::vector<std::pair<double, double>>& runs) {
+  Audio a;
+  a.sample_rate = 16000;
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, float(std::pow(10.0, -60.0 / 20.0)));
+  for (const auto& [seconds, db] : runs) {
+    const float amp = float(std::pow(10.0, db / 20.0) * std::sqrt(2.0));
+    for (int i = 0; i < int(seconds * a.sample_rate); ++i)
+      a.samples.push_back((db > -199.0 ? amp * float(std::sin(2.0 * 3.14159265 * 200.0 * i / a.sample_rate)) : 0.0f) + noise(rng));
+  }
+  return a;
+}
+
+}  // namespace
+
+TEST(Amplitude, SpeechPartsCutOnlyLongPauses) {
+  // 0.4 s quiet, 1 s loud, 2 s quiet (cut), 1.5 s loud, 0.5 s quiet (kept), 1 s loud, 1.6 s quiet (cut).
+  const Audio a = tones({{0.4, -200}, {1.0, -20}, {2.0, -200}, {1.5, -20}, {0.5, -200}, {1.0, -20}, {1.6, -200}});
+  const std::vector<AudioPart> parts = speech_parts(a);
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0].start_s, 0.0);  // a short lead-in stays
+  EXPECT_NEAR(parts[0].end_s, 1.4 + 0.25, 0.07);  // the speech, its hangover and the margin
+  EXPECT_NEAR(parts[1].start_s, 3.4 - 0.25, 0.03);
+  EXPECT_NEAR(parts[1].end_s, 6.4 + 0.25, 0.07);  // the long tail is cut too
+  for (const AudioPart& p : parts) EXPECT_LT(p.start_s, p.end_s);
+
+  // Soft speech (30 dB under the loud, 30 over the noise) inside a long quiet run is not a pause.
+  const std::vector<AudioPart> soft = speech_parts(tones({{1.0, -20}, {0.8, -200}, {0.5, -50}, {0.8, -200}, {1.0, -20}}));
+  ASSERT_EQ(soft.size(), 1u);
+  EXPECT_EQ(soft[0].start_s, 0.0);
+  EXPECT_NEAR(soft[0].end_s, 4.1, 1e-9);
+
+  // Nothing to cut: continuous sound, only noise, empty audio; margins wider than half a pause
+  // join the parts again.
+  for (const Audio& whole : {tones({{3.0, -20}}), tones({{3.0, -200}}), Audio{16000, {}}}) {
+    const std::vector<AudioPart> one = speech_parts(whole);
+    ASSERT_EQ(one.size(), 1u);
+    EXPECT_EQ(one[0].start_s, 0.0);
+    EXPECT_NEAR(one[0].end_s, whole.duration_s(), 1e-9);
+  }
+  SplitOptions wide;
+  wide.margin_s = 1.1;
+  EXPECT_EQ(speech_parts(a, wide).size(), 1u);
+}

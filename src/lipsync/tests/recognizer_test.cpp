@@ -3,8 +3,11 @@
 // constant shape; errors are clear.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
+#include "anima/lipsync/amplitude.h"
+#include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/espeak.h"
 #include "anima/lipsync/recognizer.h"
 #include "anima/lipsync/score.h"
@@ -179,6 +182,63 @@ TEST(Recognizer, ResultsDoNotDependOnWhatWasDecodedBefore) {
   ASSERT_TRUE(aligned_again.has_value() && heard_again.has_value());
   EXPECT_TRUE(same(*aligned, *aligned_again));
   EXPECT_TRUE(same(*heard, *heard_again));
+}
+
+// A recording with a long pause: the parts between pauses are each recognized on their own (the
+// result is exactly what recognizing each part alone gives, moved to its place), and the pause
+// is one silence.
+TEST(Recognizer, LongPausesAreCutOutAndEachPartRecognizedAlone) {
+  auto a = speak(kSentences[0], {"en-us"});
+  auto b = speak(kSentences[2], {"en-us"});
+  ASSERT_TRUE(a.has_value() && b.has_value());
+  ASSERT_EQ(a->audio.sample_rate, b->audio.sample_rate);
+  Audio both;
+  both.sample_rate = a->audio.sample_rate;
+  both.samples = a->audio.samples;
+  both.samples.insert(both.samples.end(), std::size_t(3 * both.sample_rate), 0.0f);  // 3 s of pause
+  both.samples.insert(both.samples.end(), b->audio.samples.begin(), b->audio.samples.end());
+  auto heard = recognizer().recognize(both);
+  ASSERT_TRUE(heard.has_value()) << heard.error().message();
+  ASSERT_TRUE(resample(both, 16000).has_value());
+  const Audio at16 = *resample(both, 16000);
+  const std::vector<AudioPart> parts = speech_parts(at16);
+  ASSERT_EQ(parts.size(), 2u);
+  const double pause_start = a->audio.duration_s(), pause_end = pause_start + 3.0;
+  EXPECT_GT(parts[0].end_s, pause_start);
+  EXPECT_LT(parts[0].end_s, pause_start + 0.5);
+  EXPECT_LT(parts[1].start_s, pause_end);
+  EXPECT_GT(parts[1].start_s, pause_end - 0.5);
+  // Each part alone (never cut again: split off).
+  RecognizerOptions whole;
+  whole.split_pause_s = 0.0;
+  auto alone = Recognizer::create(whole);
+  ASSERT_TRUE(alone.has_value());
+  std::vector<TimedPhone> expected;
+  for (const AudioPart& part : parts) {
+    const auto first = std::size_t(std::lround(part.start_s * 16000)), last = std::size_t(std::lround(part.end_s * 16000));
+    Audio piece{16000, std::vector<float>(at16.samples.begin() + std::ptrdiff_t(first), at16.samples.begin() + std::ptrdiff_t(last))};
+    auto phones = alone->recognize(piece);
+    ASSERT_TRUE(phones.has_value());
+    for (const TimedPhone& p : *phones)
+      if (p.phone != Phone::kSilence) expected.push_back({p.phone, p.start_s + double(first) / 16000, p.end_s + double(first) / 16000});
+  }
+  std::vector<TimedPhone> got;
+  double longest_pause = 0.0;
+  for (const TimedPhone& p : *heard) {
+    if (p.phone != Phone::kSilence) got.push_back(p);
+    else longest_pause = std::max(longest_pause, p.end_s - p.start_s);
+  }
+  std::printf("[ recognize] 3 s pause: parts %.2f-%.2f and %.2f-%.2f s; %zu phones, the longest silence %.2f s\n", parts[0].start_s,
+              parts[0].end_s, parts[1].start_s, parts[1].end_s, got.size(), longest_pause);
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].phone, expected[i].phone) << i;
+    EXPECT_NEAR(got[i].start_s, expected[i].start_s, 1e-6) << i;
+    EXPECT_NEAR(got[i].end_s, expected[i].end_s, 1e-6) << i;
+  }
+  EXPECT_GT(longest_pause, 2.9);
+  for (std::size_t i = 1; i < heard->size(); ++i) EXPECT_NEAR((*heard)[i].start_s, (*heard)[i - 1].end_s, 1e-9);
+  EXPECT_NEAR(heard->back().end_s, at16.duration_s(), 1e-6);
 }
 
 TEST(Recognizer, ClearErrors) {

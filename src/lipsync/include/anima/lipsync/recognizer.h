@@ -43,6 +43,11 @@ struct RecognizerOptions {
   // the aligner, and the recognition runs again (0.599 -> 0.632, closed lips 0.68 -> 0.72). A
   // voice unlike the model's training speakers gains most.
   bool adapt_to_speaker = true;
+  // Long pauses (voice activity detection: amplitude.h's speech_parts, near the noise floor for
+  // this long at least) are cut out of a recording before it is recognized, and each part between
+  // them is recognized on its own; the pauses come out as silence. Recognizing a second of pause
+  // takes about as much CPU as a second of speech (20 s of it: 2.7 s). 0: never cut.
+  double split_pause_s = 1.0;
 };
 
 // Called with the share of the audio done, 0..1.
