@@ -6,9 +6,9 @@
 // (model loading counted apart), for each voice and pooled. The constant-B floor is printed
 // beside every score.
 //   build/bench/lipsync_accuracy [--sentences 50] [--voices en-us,en,...] [--json]
-// --pause S instead times recognition of two sentences S seconds apart, the long pause cut out
-// (RecognizerOptions::split_pause_s) and not.
-//   build/bench/lipsync_accuracy --pause 20
+// --pause S instead scores pairs of sentences S seconds apart (as many pairs as --sentences / 2),
+// the long pause cut out (RecognizerOptions::split_pause_s) and not.
+//   build/bench/lipsync_accuracy --pause 20 --sentences 20
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -66,25 +66,10 @@ nlohmann::json report(const char* name, Pooled& p) {
           {"floor_accuracy", floor.accuracy}, {"floor_kappa", floor.kappa}, {"floor_tolerant_accuracy", floor.tolerant_accuracy}};
 }
 
-// CPU of recognizing two sentences `pause_s` apart (silence between), with the pause cut out and
-// without; both recognizers loaded and warmed first.
-int time_pause(double pause_s, bool json) {
-  auto a = speak(bench::kLipsyncSentences[0], {"en-us"});
-  auto b = speak(bench::kLipsyncSentences[1], {"en-us"});
-  if (!a || !b) {
-    std::fprintf(stderr, "lipsync_accuracy: %s\n", (!a ? a : b).error().message().c_str());
-    return 1;
-  }
-  // The pause: a quiet room's noise (-60 dBFS), as in a recording.
-  Audio both = a->audio;
-  std::mt19937 rng(5);
-  std::normal_distribution<float> noise(0.0f, 0.001f);
-  for (std::size_t i = 0; i < std::size_t(pause_s * both.sample_rate); ++i) both.samples.push_back(noise(rng));
-  both.samples.insert(both.samples.end(), b->audio.samples.begin(), b->audio.samples.end());
-  std::vector<TimedPhone> truth_phones = a->phones;
-  const double b_at = a->audio.duration_s() + double(std::size_t(pause_s * both.sample_rate)) / both.sample_rate;
-  for (TimedPhone p : b->phones) truth_phones.push_back({p.phone, p.start_s + b_at, p.end_s + b_at});
-  const MouthTrack truth = animate(truth_phones, both.duration_s());
+// Recordings with a long pause: pairs of sentences (0 and 1, 2 and 3, ...; en-us) `pause_s` apart
+// over a quiet room's noise (-60 dBFS), aligned and recognized with the pause cut out
+// (RecognizerOptions::split_pause_s, the default) and without; both recognizers warmed first.
+int time_pause(double pause_s, int pairs, bool json) {
   RecognizerOptions uncut;
   uncut.split_pause_s = 0.0;
   auto cut_recognizer = Recognizer::create(), uncut_recognizer = Recognizer::create(uncut);
@@ -92,41 +77,50 @@ int time_pause(double pause_s, bool json) {
     std::fprintf(stderr, "lipsync_accuracy: %s\n", (!cut_recognizer ? cut_recognizer : uncut_recognizer).error().message().c_str());
     return 1;
   }
-  double cpu[2] = {0.0, 0.0}, accuracy[2] = {0.0, 0.0};
-  std::size_t phones[2] = {0, 0};
   Recognizer* recognizers[2] = {&*cut_recognizer, &*uncut_recognizer};
-  for (int k = 0; k < 2; ++k) {
-    (void)recognizers[k]->recognize(a->audio);  // loads the models
-    const double t0 = cpu_seconds();
-    auto heard = recognizers[k]->recognize(both);
-    cpu[k] = cpu_seconds() - t0;
-    if (!heard) {
-      std::fprintf(stderr, "lipsync_accuracy: %s\n", heard.error().message().c_str());
+  Pooled runs[2][2];  // [cut, uncut][aligned, recognized]
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.0f, 0.001f);
+  for (int k = 0; k < pairs; ++k) {
+    const char* texts[2] = {bench::kLipsyncSentences[std::size_t(2 * k)], bench::kLipsyncSentences[std::size_t(2 * k + 1)]};
+    auto a = speak(texts[0], {"en-us"});
+    auto b = speak(texts[1], {"en-us"});
+    if (!a || !b) {
+      std::fprintf(stderr, "lipsync_accuracy: %s\n", (!a ? a : b).error().message().c_str());
       return 1;
     }
-    for (const TimedPhone& p : *heard) phones[k] += p.phone != Phone::kSilence;
-    accuracy[k] = score(truth, animate(*heard, both.duration_s())).accuracy;
+    Audio both = a->audio;
+    for (std::size_t i = 0; i < std::size_t(pause_s * both.sample_rate); ++i) both.samples.push_back(noise(rng));
+    const double b_at = both.duration_s();
+    both.samples.insert(both.samples.end(), b->audio.samples.begin(), b->audio.samples.end());
+    std::vector<TimedPhone> truth_phones = a->phones;
+    for (TimedPhone p : b->phones) truth_phones.push_back({p.phone, p.start_s + b_at, p.end_s + b_at});
+    const MouthTrack truth = animate(truth_phones, both.duration_s());
+    const std::string dialog = std::string(texts[0]) + " " + texts[1];
+    for (int r = 0; r < 2; ++r) {
+      if (k == 0) (void)recognizers[r]->align(a->audio, texts[0]), (void)recognizers[r]->recognize(a->audio);  // loads the models
+      for (int m = 0; m < 2; ++m) {
+        const double t0 = cpu_seconds();
+        auto phones = m == 0 ? recognizers[r]->align(both, dialog) : recognizers[r]->recognize(both);
+        runs[r][m].cpu_s += cpu_seconds() - t0;
+        runs[r][m].audio_s += both.duration_s();
+        ++runs[r][m].sentences;
+        if (!phones) ++runs[r][m].failures;
+        runs[r][m].add(truth, phones ? animate(*phones, both.duration_s()) : constant_track(truth, MouthShape::kX));
+      }
+    }
+    std::fprintf(stderr, "\rlipsync_accuracy: %d/%d", k + 1, pairs);
   }
-  // With the transcript (never cut).
-  const std::string dialog = std::string(bench::kLipsyncSentences[0]) + " " + bench::kLipsyncSentences[1];
-  double aligned_accuracy = 0.0, aligned_cpu = 0.0;
-  {
-    const double t0 = cpu_seconds();
-    auto aligned = cut_recognizer->align(both, dialog);
-    aligned_cpu = cpu_seconds() - t0;
-    if (aligned) aligned_accuracy = score(truth, animate(*aligned, both.duration_s())).accuracy;
-  }
-  const double speech = a->audio.duration_s() + b->audio.duration_s();
-  std::printf("aligned: %.2f s of CPU, frame accuracy %.3f\n", aligned_cpu, aligned_accuracy);
-  std::printf("two sentences (%.1f s of speech) %.1f s apart: recognized in %.2f s of CPU with the pause cut out, %.2f s without "
-              "(%.2fx); %zu and %zu phones, frame accuracy %.3f and %.3f\n",
-              speech, pause_s, cpu[0], cpu[1], cpu[1] / cpu[0], phones[0], phones[1], accuracy[0], accuracy[1]);
-  if (json)
-    std::printf("%s\n", nlohmann::json{{"speech_s", speech}, {"pause_s", pause_s}, {"cpu_cut_s", cpu[0]}, {"cpu_uncut_s", cpu[1]},
-                                        {"phones_cut", phones[0]}, {"phones_uncut", phones[1]},
-                                        {"accuracy_cut", accuracy[0]}, {"accuracy_uncut", accuracy[1]}}
-                              .dump(2)
-                              .c_str());
+  std::fprintf(stderr, "\n");
+  std::printf("%d pairs of sentences (en-us) %.1f s apart over -60 dBFS noise:\n", pairs, pause_s);
+  nlohmann::json out;
+  out["pause_s"] = pause_s;
+  out["pairs"] = pairs;
+  const char* names[2][2] = {{"  aligned, pause cut out", "  recognized, pause cut out"}, {"  aligned, not cut", "  recognized, not cut"}};
+  const char* keys[2][2] = {{"aligned_cut", "recognized_cut"}, {"aligned_uncut", "recognized_uncut"}};
+  for (int m = 0; m < 2; ++m)
+    for (int r = 0; r < 2; ++r) out[keys[r][m]] = report(names[r][m], runs[r][m]);
+  if (json) std::printf("%s\n", out.dump(2).c_str());
   return 0;
 }
 
@@ -141,9 +135,9 @@ int main(int argc, char** argv) {
   app.add_option("--voices", voices, "espeak-ng voices, comma-separated");
   app.add_flag("--json", json, "Print the scores as JSON too");
   double pause_s = 0.0;
-  app.add_option("--pause", pause_s, "Only time two sentences this many seconds apart, cut at the pause and not")->check(CLI::Range(0.0, 600.0));
+  app.add_option("--pause", pause_s, "Instead score pairs of sentences this many seconds apart, the pause cut out and not")->check(CLI::Range(0.0, 600.0));
   CLI11_PARSE(app, argc, argv);
-  if (pause_s > 0.0) return time_pause(pause_s, json);
+  if (pause_s > 0.0) return time_pause(pause_s, std::min(25, std::max(1, sentences / 2)), json);
 
   const double load_start = cpu_seconds();
   auto recognizer = Recognizer::create();

@@ -307,6 +307,76 @@ std::vector<std::string> transcript_words(std::string_view text) {
   return words;
 }
 
+// Appends a phone, joining it to a silence before it if both are silence (empty ones dropped).
+void append_phone(std::vector<TimedPhone>& out, const TimedPhone& p) {
+  if (!(p.end_s > p.start_s)) return;
+  if (!out.empty() && out.back().phone == Phone::kSilence && p.phone == Phone::kSilence) out.back().end_s = p.end_s;
+  else out.push_back(p);
+}
+
+// The parts of a recording between its long pauses (speech_parts; the whole of it when
+// split_pause_s is 0), as sample ranges.
+struct Piece {
+  std::size_t first = 0, last = 0;
+};
+std::vector<Piece> pieces_of(const Audio& audio, double split_pause_s) {
+  const std::size_t n = audio.samples.size();
+  if (!(split_pause_s > 0.0)) return {{0, n}};
+  SplitOptions split;
+  split.min_pause_s = split_pause_s;
+  std::vector<Piece> out;
+  for (const AudioPart& part : speech_parts(audio, split)) {
+    const auto a = std::min(n, std::size_t(std::lround(part.start_s * audio.sample_rate)));
+    const auto b = std::min(n, std::size_t(std::lround(part.end_s * audio.sample_rate)));
+    if (b > a) out.push_back({a, b});
+  }
+  if (out.empty()) out.push_back({0, n});
+  return out;
+}
+bool whole(const std::vector<Piece>& pieces, const Audio& audio) {
+  return pieces.size() == 1 && pieces[0].first == 0 && pieces[0].last == audio.samples.size();
+}
+
+// The pieces laid end to end.
+Audio joined(const Audio& audio, const std::vector<Piece>& pieces) {
+  Audio out;
+  out.sample_rate = audio.sample_rate;
+  for (const Piece& p : pieces) out.samples.insert(out.samples.end(), audio.samples.begin() + std::ptrdiff_t(p.first), audio.samples.begin() + std::ptrdiff_t(p.last));
+  return out;
+}
+
+// Phones timed in the pieces laid end to end, back in the recording's time: the pauses cut out
+// are silence; a speech phone across two pieces (rare: each keeps a margin of its pause) stays in
+// the one it overlaps most, the rest of it silence.
+std::vector<TimedPhone> in_recording(const std::vector<TimedPhone>& phones, const std::vector<Piece>& pieces, int rate, double duration) {
+  std::vector<double> joined_start, joined_end, start;
+  double at = 0.0;
+  for (const Piece& p : pieces) {
+    joined_start.push_back(at);
+    at += double(p.last - p.first) / rate;
+    joined_end.push_back(at);
+    start.push_back(double(p.first) / rate);
+  }
+  std::vector<TimedPhone> out;
+  double placed = 0.0;
+  for (const TimedPhone& p : phones) {
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      const double a = std::max(p.start_s, joined_start[k]), b = std::min(p.end_s, joined_end[k]);
+      if (!(b > a)) continue;
+      Phone phone = p.phone;
+      if (phone != Phone::kSilence)
+        for (std::size_t j = 0; j < pieces.size(); ++j)
+          if (j != k && std::min(p.end_s, joined_end[j]) - std::max(p.start_s, joined_start[j]) > b - a) phone = Phone::kSilence;
+      const double from = start[k] + (a - joined_start[k]), to = std::min(duration, start[k] + (b - joined_start[k]));
+      append_phone(out, {Phone::kSilence, placed, from});
+      append_phone(out, {phone, from, to});
+      placed = std::max(placed, to);
+    }
+  }
+  append_phone(out, {Phone::kSilence, placed, duration});
+  return out;
+}
+
 struct Recognizer::Impl {
   RecognizerOptions options;
   ps_decoder_t* phones = nullptr;
@@ -393,16 +463,22 @@ struct Recognizer::Impl {
     fsg_model_free(fsg);  // the decoder keeps its own reference
     if (!set) return make_error("pocketsphinx rejected the transcript's grammar");
     ANIMA_TRY(const Audio a16, resample(audio, 16000));
-    const std::vector<short> pcm = pcm16(a16);
+    // Long pauses cut out: their frames would pull the live cepstral mean and the adaptation away
+    // from the speech, and cost as much CPU as speech (two sentences 20 s apart: frame accuracy
+    // 0.85 rather than 0.90 3 s apart).
+    const std::vector<Piece> pieces = pieces_of(a16, options.split_pause_s);
+    const Audio speech = whole(pieces, a16) ? a16 : joined(a16, pieces);
+    const std::vector<short> pcm = pcm16(speech);
     std::vector<float> cepstra;
     ANIMA_CHECK(decode(aligner, pcm, adapt ? scaled(progress, 0.0, 0.5) : progress, &cepstra));
-    std::vector<TimedPhone> raw = segments(aligner, a16.duration_s(), &phone_words, 0.005);
-    if (adapt) ANIMA_CHECK(adapt_and_realign(pcm, cepstra, raw, a16.duration_s(), scaled(progress, 0.5, 0.5)));
+    std::vector<TimedPhone> raw = segments(aligner, speech.duration_s(), &phone_words, 0.005);
+    if (adapt) ANIMA_CHECK(adapt_and_realign(pcm, cepstra, raw, speech.duration_s(), scaled(progress, 0.5, 0.5)));
     std::vector<TimedPhone> out = tidy_alignment(raw);
     bool any = false;
     for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
     if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
-    return out;
+    if (whole(pieces, a16)) return out;
+    return in_recording(out, pieces, a16.sample_rate, a16.duration_s());
   }
 
   // While it lives, a decoder's model is adapted; then restored (errors or not).
@@ -564,35 +640,22 @@ Result<std::vector<TimedPhone>> Recognizer::recognize(const Audio& audio, const 
   const RecognizerOptions& o = impl_->options;
   ANIMA_TRY(const Audio a16, resample(audio, 16000));
   const double duration = a16.duration_s();
-  SplitOptions split;
-  split.min_pause_s = o.split_pause_s;
-  const std::vector<AudioPart> parts = o.split_pause_s > 0.0 ? speech_parts(a16, split) : std::vector<AudioPart>{{0.0, duration}};
-  if (parts.size() == 1 && parts[0].start_s <= 0.0 && parts[0].end_s >= duration) return impl_->recognize_part(a16, progress);
-  // Each part on its own, the pauses between them silence.
-  double speech = 0.0, done = 0.0;
-  for (const AudioPart& p : parts) speech += p.end_s - p.start_s;
+  const std::vector<Piece> pieces = pieces_of(a16, o.split_pause_s);
+  if (whole(pieces, a16)) return impl_->recognize_part(a16, progress);
+  // Each part on its own (its own cepstral mean and adaptation), the pauses between them silence.
+  std::size_t speech = 0;
+  for (const Piece& p : pieces) speech += p.last - p.first;
   std::vector<TimedPhone> out;
-  auto add = [&](TimedPhone p) {
-    if (!(p.end_s > p.start_s)) return;
-    if (!out.empty() && out.back().phone == Phone::kSilence && p.phone == Phone::kSilence) out.back().end_s = p.end_s;
-    else out.push_back(p);
-  };
-  double at = 0.0;
-  for (const AudioPart& part : parts) {
-    const auto first = std::size_t(std::lround(part.start_s * a16.sample_rate)), last = std::size_t(std::lround(part.end_s * a16.sample_rate));
-    Audio piece;
-    piece.sample_rate = a16.sample_rate;
-    piece.samples.assign(a16.samples.begin() + std::ptrdiff_t(std::min(first, a16.samples.size())),
-                         a16.samples.begin() + std::ptrdiff_t(std::min(last, a16.samples.size())));
-    const double share = speech > 0.0 ? (part.end_s - part.start_s) / speech : 0.0;
-    ANIMA_TRY(const std::vector<TimedPhone> phones, impl_->recognize_part(piece, scaled(progress, done, share)));
+  double done = 0.0;
+  for (const Piece& piece : pieces) {
+    const double share = double(piece.last - piece.first) / double(speech);
+    ANIMA_TRY(const std::vector<TimedPhone> phones, impl_->recognize_part(joined(a16, {piece}), scaled(progress, done, share)));
     done += share;
-    const double offset = double(first) / a16.sample_rate;
-    add({Phone::kSilence, at, offset});
-    for (TimedPhone p : phones) add({p.phone, p.start_s + offset, std::min(p.end_s + offset, duration)});
-    at = std::max(at, out.empty() ? offset : out.back().end_s);
+    const double offset = double(piece.first) / a16.sample_rate;
+    append_phone(out, {Phone::kSilence, out.empty() ? 0.0 : out.back().end_s, offset});
+    for (const TimedPhone& p : phones) append_phone(out, {p.phone, p.start_s + offset, std::min(p.end_s + offset, duration)});
   }
-  add({Phone::kSilence, at, duration});
+  append_phone(out, {Phone::kSilence, out.empty() ? 0.0 : out.back().end_s, duration});
   if (progress) progress(1.0);
   return out;
 }

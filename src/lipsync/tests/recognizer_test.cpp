@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "anima/lipsync/amplitude.h"
 #include "anima/lipsync/audio_io.h"
@@ -239,6 +240,46 @@ TEST(Recognizer, LongPausesAreCutOutAndEachPartRecognizedAlone) {
   EXPECT_GT(longest_pause, 2.9);
   for (std::size_t i = 1; i < heard->size(); ++i) EXPECT_NEAR((*heard)[i].start_s, (*heard)[i - 1].end_s, 1e-9);
   EXPECT_NEAR(heard->back().end_s, at16.duration_s(), 1e-6);
+}
+
+// With a transcript the long pauses are cut out too (the parts then aligned as one): two
+// sentences 20 s apart over a quiet room's noise align as well as they do close together. Not
+// cut, the pause's frames pulled the cepstral mean and the adaptation away from the speech.
+TEST(Recognizer, AlignmentCutsLongPausesOut) {
+  auto a = speak(kSentences[0], {"en-us"});
+  auto b = speak(kSentences[3], {"en-us"});
+  ASSERT_TRUE(a.has_value() && b.has_value());
+  const std::string dialog = std::string(kSentences[0]) + " " + kSentences[3];
+  RecognizerOptions uncut;
+  uncut.split_pause_s = 0.0;
+  auto not_cutting = Recognizer::create(uncut);
+  ASSERT_TRUE(not_cutting.has_value());
+  // The two sentences `pause_s` apart; frame accuracy against their own phones.
+  auto accuracy = [&](Recognizer& r, double pause_s, std::vector<TimedPhone>* phones = nullptr) {
+    Audio both = a->audio;
+    std::mt19937 rng(3);
+    std::normal_distribution<float> noise(0.0f, 0.001f);  // -60 dBFS
+    for (int i = 0; i < int(pause_s * both.sample_rate); ++i) both.samples.push_back(noise(rng));
+    const double b_at = both.duration_s();
+    both.samples.insert(both.samples.end(), b->audio.samples.begin(), b->audio.samples.end());
+    std::vector<TimedPhone> truth = a->phones;
+    for (const TimedPhone& p : b->phones) truth.push_back({p.phone, p.start_s + b_at, p.end_s + b_at});
+    auto aligned = r.align(both, dialog);
+    EXPECT_TRUE(aligned.has_value());
+    if (!aligned) return 0.0;
+    if (phones) *phones = *aligned;
+    return score(animate(truth, both.duration_s()), animate(*aligned, both.duration_s())).accuracy;
+  };
+  std::vector<TimedPhone> cut_phones;
+  const double close = accuracy(recognizer(), 0.3), cut = accuracy(recognizer(), 20.0, &cut_phones), whole = accuracy(*not_cutting, 20.0);
+  std::printf("[ align    ] two sentences 0.3 s apart: frame accuracy %.3f; 20 s apart: %.3f with the pause cut out, %.3f not cut\n", close,
+              cut, whole);
+  EXPECT_GT(cut, close - 0.02);
+  EXPECT_GT(cut, whole + 0.02);
+  double longest = 0.0;
+  for (const TimedPhone& p : cut_phones)
+    if (p.phone == Phone::kSilence) longest = std::max(longest, p.end_s - p.start_s);
+  EXPECT_GT(longest, 19.5);
 }
 
 TEST(Recognizer, ClearErrors) {

@@ -44,9 +44,12 @@ struct RecognizerOptions {
   // voice unlike the model's training speakers gains most.
   bool adapt_to_speaker = true;
   // Long pauses (voice activity detection: amplitude.h's speech_parts, near the noise floor for
-  // this long at least) are cut out of a recording before it is recognized, and each part between
-  // them is recognized on its own; the pauses come out as silence. Recognizing a second of pause
-  // takes about as much CPU as a second of speech (20 s of it: 2.7 s). 0: never cut.
+  // this long at least) are cut out before decoding: without a transcript each part between
+  // them is recognized on its own, with one the parts are aligned as one recording laid end to
+  // end; the pauses come out as silence. A pause's frames pulled the cepstral mean and the
+  // adaptation away from the speech, and took as much CPU as speech: two sentences 20 s apart
+  // aligned at 0.856 frame accuracy uncut, 0.900 cut, with a quarter of the CPU
+  // (lipsync_accuracy --pause 20). 0: never cut.
   double split_pause_s = 1.0;
 };
 
