@@ -16,6 +16,7 @@ void add_lipsync_verb(CLI::App& app) {
   struct Options {
     std::string input, dialog, format = "tsv", out, method = "auto", model, visemes;
     bool quiet = false;
+    double split_pause_s = 1.0;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* verb = app.add_subcommand("lipsync", "Mouth shapes for speech audio (Rhubarb-compatible TSV, JSON or XML)");
@@ -26,7 +27,9 @@ void add_lipsync_verb(CLI::App& app) {
       "Methods: with --dialog the transcript is aligned to the audio (best); without it the phones are\n"
       "recognized (pocketsphinx, en-us); 'amplitude' needs no model (mouth opening from loudness only).\n"
       "auto picks aligned or recognized, and amplitude when the pocketsphinx model is not installed.\n"
-      "--dialog takes the text itself or a file holding it. Progress goes to stderr; the track to --out\n"
+      "--dialog takes the text itself or a file holding it. Pauses of --split-pause seconds or more are cut out\n"
+      "before decoding (faster, and they do not skew the speech's statistics); they come out as X.\n"
+      "Progress goes to stderr; the track to --out\n"
       "(written whole or not at all) or stdout. --visemes also writes weights for Oculus's 15 visemes (sil PP FF TH DD\n"
       "kk CH SS nn RR aa E ih oh ou) every 10 ms, cross-faded between phones, for rigs built on them.\n"
       "Examples:\n"
@@ -40,6 +43,9 @@ void add_lipsync_verb(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "aligned", "recognized", "amplitude"}));
   verb->add_option("--model", opt->model, "pocketsphinx model folder (default /usr/share/pocketsphinx/model/en-us)");
   verb->add_option("--visemes", opt->visemes, "Also write Oculus's 15 visemes, weighted per 10 ms, as JSON here");
+  verb->add_option("--split-pause", opt->split_pause_s,
+                   "Cut pauses at least this long (seconds, near the noise floor) out before decoding; 0: never (default 1)")
+      ->check(CLI::Range(0.0, 3600.0));
   verb->add_flag("--quiet", opt->quiet, "No progress on stderr");
 
   add_verb(app, verb, [opt]() -> int {
@@ -63,6 +69,7 @@ void add_lipsync_verb(CLI::App& app) {
                       : opt->method == "amplitude"  ? lipsync::Method::kAmplitude
                                                     : lipsync::Method::kAuto;
     if (!opt->model.empty()) settings.recognizer.model_dir = opt->model;
+    settings.recognizer.split_pause_s = opt->split_pause_s;
     int last = -1;
     if (!opt->quiet)
       settings.progress = [&](double done) {

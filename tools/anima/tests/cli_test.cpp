@@ -19,6 +19,7 @@
 #include "anima/core/test_support.h"
 #include "anima/lipsync/audio_io.h"
 #include "anima/lipsync/espeak.h"
+#include "anima/lipsync/mouth.h"
 
 #define STB_IMAGE_IMPLEMENTATION
 #define STB_IMAGE_STATIC
@@ -594,6 +595,25 @@ TEST(Cli, LipsyncWritesRhubarbJsonFromSpeech) {
   r = run_anima("lipsync " + quote(wav.string()) + " --out " + quote((dir / "missing" / "x.tsv").string()));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_FALSE(fs::exists(dir / "missing"));
+  // A long pause (3 s of silence between two takes) comes out as one rest cue; --split-pause
+  // takes a number of seconds, not a negative one.
+  anima::lipsync::Audio twice = spoken->audio;
+  twice.samples.insert(twice.samples.end(), std::size_t(3 * twice.sample_rate), 0.0f);
+  twice.samples.insert(twice.samples.end(), spoken->audio.samples.begin(), spoken->audio.samples.end());
+  const fs::path long_wav = dir / "twice.wav";
+  ASSERT_TRUE(anima::lipsync::write_wav(long_wav, twice, anima::lipsync::SampleFormat::kPcm16, 1).has_value());
+  for (const char* split : {"", " --split-pause 0"}) {
+    r = run_anima("lipsync " + quote(long_wav.string()) + " --quiet" + split);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    auto track = anima::lipsync::parse_tsv(r.out, "stdout");
+    ASSERT_TRUE(track.has_value()) << r.out;
+    double longest_rest = 0.0;
+    for (const auto& c : track->cues)
+      if (c.shape == anima::lipsync::MouthShape::kX) longest_rest = std::max(longest_rest, c.end_s - c.start_s);
+    EXPECT_GT(longest_rest, 2.5) << split;
+  }
+  r = run_anima("lipsync " + quote(long_wav.string()) + " --split-pause -1");
+  EXPECT_NE(r.exit_code, 0);
   fs::remove_all(dir);
 }
 
