@@ -464,10 +464,12 @@ struct Recognizer::Impl {
     if (!set) return make_error("pocketsphinx rejected the transcript's grammar");
     ANIMA_TRY(const Audio a16, resample(audio, 16000));
     // Long pauses cut out: their frames would pull the live cepstral mean and the adaptation away
-    // from the speech, and cost as much CPU as speech (two sentences 20 s apart: frame accuracy
-    // 0.85 rather than 0.90 3 s apart).
+    // from the speech, and cost as much CPU as speech (pairs of sentences 20 s apart: frame
+    // accuracy 0.856 uncut, 0.900 cut).
     const std::vector<Piece> pieces = pieces_of(a16, options.split_pause_s);
-    const Audio speech = whole(pieces, a16) ? a16 : joined(a16, pieces);
+    const bool cut = !whole(pieces, a16);
+    const Audio cut_audio = cut ? joined(a16, pieces) : Audio{};
+    const Audio& speech = cut ? cut_audio : a16;
     const std::vector<short> pcm = pcm16(speech);
     std::vector<float> cepstra;
     ANIMA_CHECK(decode(aligner, pcm, adapt ? scaled(progress, 0.0, 0.5) : progress, &cepstra));
@@ -477,8 +479,7 @@ struct Recognizer::Impl {
     bool any = false;
     for (const TimedPhone& p : out) any |= p.phone != Phone::kSilence;
     if (!any) return make_error("the transcript could not be aligned with the audio (does it say this?)");
-    if (whole(pieces, a16)) return out;
-    return in_recording(out, pieces, a16.sample_rate, a16.duration_s());
+    return cut ? in_recording(out, pieces, a16.sample_rate, a16.duration_s()) : out;
   }
 
   // While it lives, a decoder's model is adapted; then restored (errors or not).
