@@ -2,51 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
 #include <limits>
-#include <numbers>
 #include <string>
 
 namespace anima::mixer {
 
-const char* to_string(PlaybackMode m) {
-  switch (m) {
-    case PlaybackMode::kLoop: return "loop";
-    case PlaybackMode::kClamp: return "clamp";
-    case PlaybackMode::kPingPong: return "ping-pong";
-  }
-  return "?";
-}
-
 namespace {
-
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
-
-
-// Playback time -> time inside the clip. The cycle index c is returned so that callers that
-// accumulate per cycle (root motion) use the same split as the mapping.
-struct Mapped {
-  double position;
-  double cycle;
-  bool mirrored;  // second half of a ping-pong cycle (clip plays backwards there)
-};
-
-Mapped map_time(double t, double d, PlaybackMode mode) {
-  if (!(d > 0.0)) return {0.0, 0.0, false};
-  switch (mode) {
-    case PlaybackMode::kClamp: return {std::clamp(t, 0.0, d), 0.0, false};
-    case PlaybackMode::kLoop: {
-      const double c = std::floor(t / d);
-      return {std::clamp(t - c * d, 0.0, d), c, false};
-    }
-    case PlaybackMode::kPingPong: {
-      const double c = std::floor(t / (2.0 * d));
-      const double u = std::clamp(t - c * 2.0 * d, 0.0, 2.0 * d);
-      return u <= d ? Mapped{u, c, false} : Mapped{2.0 * d - u, c, true};
-    }
-  }
-  return {0.0, 0.0, false};
-}
 
 bool finite(double v) { return std::isfinite(v); }
 
@@ -406,75 +367,9 @@ void Controller::emit(int track, std::size_t event_index, bool backwards) {
 
 void Controller::fire(int ti, double a, double b) {
   const Track& t = tracks_[static_cast<std::size_t>(ti)];
-  const std::span<const ClipEvent> evs = t.events;
-  const double d = t.duration;
-  if (evs.empty() || !(d > 0.0) || a == b) return;
-  const PlaybackMode mode = t.d.mode;
-  const bool forward = b > a;
-  if (mode == PlaybackMode::kClamp) {
-    a = std::clamp(a, 0.0, d);
-    b = std::clamp(b, 0.0, d);
-  }
-  // Instants of one cycle, in increasing time: k < n: events[k] at base + e; ping-pong also
-  // k >= n: events[2n-1-k] mirrored at base + 2d - e (skipped at the turns 0 and d, which the
-  // first half already has).
-  const std::size_t n = evs.size();
-  const bool pp = mode == PlaybackMode::kPingPong;
-  const double period = mode == PlaybackMode::kClamp ? 0.0 : (pp ? 2.0 * d : d);
-  const std::size_t per_cycle = pp ? 2 * n : n;
-  auto instant = [&](std::size_t k, double base, std::size_t* index, bool* mirrored) -> double {
-    if (k < n) {
-      *index = k;
-      *mirrored = false;
-      return base + evs[k].time_s;
-    }
-    const std::size_t i = 2 * n - 1 - k;
-    *index = i;
-    *mirrored = true;
-    const double e = evs[i].time_s;
-    if (e <= 0.0 || e >= d) return std::numeric_limits<double>::quiet_NaN();
-    return base + 2.0 * d - e;
-  };
-  const double lo = std::min(a, b), hi = std::max(a, b);
-  const double c_first = period > 0.0 ? std::floor(lo / period) : 0.0;
-  const double c_last = period > 0.0 ? std::floor(hi / period) : 0.0;
-  // Every event has at least one instant per cycle, so once the event cap is reached the
-  // remaining whole cycles are counted, not walked.
-  auto in_range = [&](double x) { return forward ? (x > a && x <= b) : (x >= b && x < a); };
-  auto count_valid = [&]() {
-    std::size_t c = 0;
-    for (std::size_t k = 0; k < per_cycle; ++k) {
-      std::size_t idx;
-      bool m;
-      if (!std::isnan(instant(k, 0.0, &idx, &m))) ++c;
-    }
-    return c;
-  };
-  const double cycles = c_last - c_first + 1.0;
-  for (double step = 0.0; step < cycles; step += 1.0) {
-    const double c = forward ? c_first + step : c_last - step;
-    // Normally the cap is what stops the walk; the step limit covers times so large that the
-    // instants of a cycle round onto its boundaries and nothing fires.
-    const bool capped = events_.size() >= options_.max_events_per_update ||
-                        step > static_cast<double>(options_.max_events_per_update);
-    if (capped && step >= 1.0 && cycles - step > 2.0) {
-      // Cycles strictly between the first and the last are whole: count them as dropped and
-      // skip to the last one (saturating: absurd steps must not overflow the counter).
-      const double skipped = std::min(cycles - step - 1.0, 1e15);
-      dropped_events_ += static_cast<std::size_t>(skipped) * count_valid();
-      step = cycles - 1.0 - 1.0;  // loop increment lands on the last cycle
-      continue;
-    }
-    const double base = c * period;
-    for (std::size_t kk = 0; kk < per_cycle; ++kk) {
-      const std::size_t k = forward ? kk : per_cycle - 1 - kk;
-      std::size_t idx;
-      bool mirrored;
-      const double x = instant(k, base, &idx, &mirrored);
-      if (std::isnan(x) || !in_range(x)) continue;
-      emit(ti, idx, mirrored == forward);
-    }
-  }
+  const std::size_t budget = options_.max_events_per_update - std::min(events_.size(), options_.max_events_per_update);
+  dropped_events_ += for_each_crossed_event(t.events, t.duration, t.d.mode, a, b, budget,
+                                            [&](std::size_t index, bool backwards) { emit(ti, index, backwards); });
 }
 
 Transform Controller::sample_root(Track& t, double position) const {
@@ -496,60 +391,16 @@ Transform Controller::sample_root(Track& t, double position) const {
 }
 
 RootMotion Controller::track_root_delta(Track& t, double t0, double t1) const {
-  // Horizontal motion as complex numbers w = z + i x, so that a yaw psi about +y is a product
-  // with e^(i psi). A motion (delta, psi) is expressed in the root's heading frame where it
-  // starts; motions compose as (d1, p1) then (d2, p2) = (d1 + e^(i p1) d2, p1 + p2).
-  RootMotion r;
-  const double d = t.duration;
-  if (options_.root_joint < 0 || t0 == t1 || !(d > 0.0)) return r;
-  using C = std::complex<double>;
-  const Mapped m0 = map_time(t0, d, t.d.mode), m1 = map_time(t1, d, t.d.mode);
+  if (options_.root_joint < 0 || t0 == t1 || !(t.duration > 0.0)) return {};
   // The root where the update starts is where the last one ended (sampled then), unless the
   // track was moved in between; the ends of the clip were sampled when the track was added.
-  const Transform a = t.root_last_valid && t.root_last_time == t0 ? t.root_last : sample_root(t, m0.position);
-  const Transform b = sample_root(t, m1.position);
+  const Transform a = t.root_last_valid && t.root_last_time == t0 ? t.root_last
+                                                                   : sample_root(t, map_time(t0, t.duration, t.d.mode).position);
+  const Transform b = sample_root(t, map_time(t1, t.duration, t.d.mode).position);
   t.root_last = b;
   t.root_last_time = t1;
   t.root_last_valid = true;
-  auto w_of = [](const Transform& x) { return C(x.translation.z, x.translation.x); };
-  // The root's heading as a unit complex number e^(i yaw), from its twist about +y (yaw =
-  // 2 atan2(y, w): e^(i yaw) = (w + i y)^2 / |w + i y|^2), so headings need no trigonometry.
-  auto heading = [](const Transform& x) {
-    const double w = x.rotation.w, y = x.rotation.y, n = w * w + y * y;
-    return n > 1e-24 ? C((w * w - y * y) / n, 2.0 * w * y / n) : C(1.0, 0.0);
-  };
-  struct Motion {
-    C delta;
-    double yaw;
-  };
-  // Motion between two clip times: path independent inside the clip (it telescopes).
-  auto segment = [&](const Transform& from, const Transform& to) {
-    const C ha = heading(from), hb = heading(to);
-    const C turn = hb * std::conj(ha);  // e^(i (yaw_b - yaw_a)): its angle is already in (-pi, pi]
-    return Motion{std::conj(ha) * (w_of(to) - w_of(from)), std::arg(turn)};
-  };
-  auto then = [](const Motion& x, const Motion& y) { return Motion{x.delta + std::polar(1.0, x.yaw) * y.delta, x.yaw + y.yaw}; };
-  Motion total{};
-  if (t.d.mode != PlaybackMode::kLoop || m0.cycle == m1.cycle) {
-    // Clamp and ping-pong (and a loop inside one cycle) only move along the clip.
-    total = segment(a, b);
-  } else {
-    const bool forward = m1.cycle > m0.cycle;
-    const double whole = std::abs(m1.cycle - m0.cycle) - 1.0;  // complete cycles in between
-    const Motion cycle = forward ? segment(t.root_begin, t.root_end) : segment(t.root_end, t.root_begin);
-    // n cycles: delta * sum_k e^(i k psi) = delta * (1 - e^(i n psi)) / (1 - e^(i psi)).
-    Motion cycles{C(0.0), whole * cycle.yaw};
-    if (whole > 0.0) {
-      const C q = std::polar(1.0, cycle.yaw);
-      cycles.delta = std::abs(1.0 - q) < 1e-9 ? whole * cycle.delta
-                                              : cycle.delta * (1.0 - std::polar(1.0, whole * cycle.yaw)) / (1.0 - q);
-    }
-    total = then(then(segment(a, forward ? t.root_end : t.root_begin), cycles),
-                 segment(forward ? t.root_begin : t.root_end, b));
-  }
-  r.translation = vec3(static_cast<float>(total.delta.imag()), 0.0f, static_cast<float>(total.delta.real()));
-  r.yaw_rad = static_cast<float>(total.yaw);
-  return r;
+  return root_motion_between(a, b, t0, t1, t.duration, t.d.mode, t.root_begin, t.root_end);
 }
 
 bool Controller::layer_root_delta(int layer, RootMotion& out) const {

@@ -68,6 +68,7 @@
 #include "anima/core/result.h"
 #include "anima/compress/compressed_clip.h"
 #include "anima/compress/packed_clip.h"
+#include "anima/mixer/playback.h"
 #include "anima/mixer/pose_ops.h"
 #include "anima/runtime/pose.h"
 #include "anima/runtime/sampling.h"
@@ -76,10 +77,8 @@
 
 namespace anima::mixer {
 
-enum class PlaybackMode : std::uint8_t { kLoop = 0, kClamp = 1, kPingPong = 2 };
 enum class Priority : std::uint8_t { kLow = 0, kHigh = 1 };
 enum class LayerMode : std::uint8_t { kOverride = 0, kAdditive = 1 };
-const char* to_string(PlaybackMode m);
 
 struct ControllerOptions {
   int root_joint = 0;               // joint that carries root motion; -1 = no root motion
@@ -133,11 +132,6 @@ struct FiredEvent {
   std::size_t event_index = 0;       // into the track's events
   const ClipEvent* event = nullptr;  // points into the track's events (the clip's, or those given)
   bool backwards = false;            // crossed while the clip played backwards
-};
-
-struct RootMotion {
-  vec3 translation{0.0f};  // heading frame at the start of the update; y is always 0
-  float yaw_rad = 0.0f;
 };
 
 class Controller {
