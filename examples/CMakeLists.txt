@@ -6,7 +6,7 @@ if(NOT TARGET anima::runtime)  # on their own: find the installed package
   project(anima_examples LANGUAGES CXX)
   set(CMAKE_CXX_STANDARD 20)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
-  find_package(anima CONFIG REQUIRED COMPONENTS runtime mixer format offline procedural ik)
+  find_package(anima CONFIG REQUIRED COMPONENTS runtime mixer graph format offline procedural ik)
   set(anima_examples_standalone ON)
 else()
   set(anima_WITH_BULLET ${ANIMA_WITH_BULLET})
@@ -25,8 +25,11 @@ target_link_libraries(anima_example_blend_layers PRIVATE anima::mixer anima::pro
 # Foot placement on uneven ground and a look-at.
 add_executable(anima_example_ik_feet_look_at ik_feet_look_at.cpp)
 target_link_libraries(anima_example_ik_feet_look_at PRIVATE anima::ik anima::procedural)
+# An animation graph: idle, a walk/run blend space, a jump; the stick drives it.
+add_executable(anima_example_animation_graph animation_graph.cpp)
+target_link_libraries(anima_example_animation_graph PRIVATE anima::graph anima::offline anima::procedural)
 set(anima_examples anima_example_play_anima anima_example_make_sample_anima anima_example_blend_layers
-    anima_example_ik_feet_look_at)
+    anima_example_ik_feet_look_at anima_example_animation_graph)
 if(anima_WITH_BULLET)  # a ragdoll on Bullet
   add_executable(anima_example_ragdoll ragdoll.cpp)
   target_link_libraries(anima_example_ragdoll PRIVATE anima::physics_bullet anima::physics anima::procedural)
@@ -57,6 +60,7 @@ set_tests_properties(Examples.PlayAnima PROPERTIES FIXTURES_REQUIRED anima_sampl
                      PASS_REGULAR_EXPRESSION "played walk \\(packed\\) for 2.00 s: [0-9]+ vertices")
 add_test(NAME Examples.BlendLayers COMMAND anima_example_blend_layers)
 add_test(NAME Examples.IkFeetLookAt COMMAND anima_example_ik_feet_look_at)
+add_test(NAME Examples.AnimationGraph COMMAND anima_example_animation_graph)
 if(TARGET anima_example_ragdoll)
   add_test(NAME Examples.Ragdoll COMMAND anima_example_ragdoll)
 endif()

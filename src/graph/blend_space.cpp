@@ -115,6 +115,14 @@ Result<Triangulation> triangulate(std::span<const vec2> points) {
     out.triangles.push_back({static_cast<std::uint16_t>(t.v[0]), static_cast<std::uint16_t>(t.v[1]),
                              static_cast<std::uint16_t>(t.v[2])});
   }
+  for (const auto& t : out.triangles) {
+    const vec2 a = points[t[0]], b = points[t[1]], c = points[t[2]];
+    const double d = (double(b.y) - c.y) * (double(a.x) - c.x) + (double(c.x) - b.x) * (double(a.y) - c.y);
+    const double m0 = (double(b.y) - c.y) / d, m1 = (double(c.x) - b.x) / d;
+    const double m3 = (double(c.y) - a.y) / d, m4 = (double(a.x) - c.x) / d;
+    out.barycentric.push_back({float(m0), float(m1), float(-m0 * c.x - m1 * c.y), float(m3), float(m4),
+                               float(-m3 * c.x - m4 * c.y)});
+  }
   // Hull: directed edges with no opposite edge in another triangle.
   for (const auto& t : out.triangles)
     for (int e = 0; e < 3; ++e) {
@@ -126,51 +134,97 @@ Result<Triangulation> triangulate(std::span<const vec2> points) {
       if (!inner) out.hull.push_back({a, b});
     }
   if (out.triangles.empty()) return make_error("the samples form no triangle");
+  // Convex when every hull edge has all samples on its inner (left) side.
+  out.convex_hull = true;
+  for (const auto& e : out.hull)
+    for (std::size_t i = 0; i < n && out.convex_hull; ++i)
+      if (cross(q[e[0]], q[e[1]], q[i]) < -1e-9) out.convex_hull = false;
   return out;
 }
 
-void blend_weights_2d(std::span<const vec2> points, const Triangulation& t, vec2 p, std::span<float> w) {
+namespace {
+
+// Barycentric weights of p in triangle k.
+void barycentric_of(std::span<const vec2> points, const Triangulation& t, std::size_t k, vec2 p, float w[3]) {
+  if (t.barycentric.size() == t.triangles.size()) {
+    const auto& m = t.barycentric[k];
+    w[0] = m[0] * p.x + m[1] * p.y + m[2];
+    w[1] = m[3] * p.x + m[4] * p.y + m[5];
+  } else {
+    const vec2 a = points[t.triangles[k][0]], b = points[t.triangles[k][1]], c = points[t.triangles[k][2]];
+    const float d = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
+    w[0] = ((b.y - c.y) * (p.x - c.x) + (c.x - b.x) * (p.y - c.y)) / d;
+    w[1] = ((c.y - a.y) * (p.x - c.x) + (a.x - c.x) * (p.y - c.y)) / d;
+  }
+  w[2] = 1.0f - w[0] - w[1];
+}
+
+void put_triangle(const Triangulation& t, std::size_t k, const float bw[3], std::span<float> w) {
+  float sum = 0.0f;
+  for (int i = 0; i < 3; ++i) sum += std::max(bw[i], 0.0f);
+  for (int i = 0; i < 3; ++i) w[t.triangles[k][static_cast<std::size_t>(i)]] += std::max(bw[i], 0.0f) / sum;
+}
+
+}  // namespace
+
+void blend_weights_2d(std::span<const vec2> points, const Triangulation& t, vec2 p, std::span<float> w,
+                      std::uint16_t* hint) {
   std::fill(w.begin(), w.end(), 0.0f);
   if (t.triangles.empty()) return;
   if (!std::isfinite(p.x) || !std::isfinite(p.y)) p = points[t.triangles[0][0]];
+  const std::size_t nt = t.triangles.size();
+  // The hint first: still inside the same triangle, or (convex hull) still outside the same
+  // edge with its foot inside the edge, where that edge's foot is the nearest hull point.
+  if (hint && *hint < nt) {
+    float bw[3];
+    barycentric_of(points, t, *hint, p, bw);
+    if (std::min({bw[0], bw[1], bw[2]}) >= 0.0f) return put_triangle(t, *hint, bw, w);
+  } else if (hint && t.convex_hull && *hint - nt < t.hull.size()) {
+    const auto& e = t.hull[*hint - nt];
+    const vec2 a = points[e[0]], ab = points[e[1]] - a, ap = p - a;
+    const float len2 = glm::dot(ab, ab), u = len2 > 0.0f ? glm::dot(ap, ab) / len2 : -1.0f;
+    if (ab.x * ap.y - ab.y * ap.x < 0.0f && u > 0.0f && u < 1.0f) {  // right of a CCW edge: outside
+      w[e[0]] += 1.0f - u;
+      w[e[1]] += u;
+      return;
+    }
+  }
   // Inside a triangle: barycentric weights (the one with the least negative weight wins, so a
   // point on a shared edge is not lost to rounding).
   float best = -std::numeric_limits<float>::infinity();
   std::size_t best_t = 0;
   float best_w[3] = {0, 0, 0};
-  for (std::size_t k = 0; k < t.triangles.size(); ++k) {
-    const vec2 a = points[t.triangles[k][0]], b = points[t.triangles[k][1]], c = points[t.triangles[k][2]];
-    const float d = (b.y - c.y) * (a.x - c.x) + (c.x - b.x) * (a.y - c.y);
-    const float wa = ((b.y - c.y) * (p.x - c.x) + (c.x - b.x) * (p.y - c.y)) / d;
-    const float wb = ((c.y - a.y) * (p.x - c.x) + (a.x - c.x) * (p.y - c.y)) / d;
-    const float wc = 1.0f - wa - wb;
-    const float m = std::min({wa, wb, wc});
+  for (std::size_t k = 0; k < nt; ++k) {
+    float bw[3];
+    barycentric_of(points, t, k, p, bw);
+    const float m = std::min({bw[0], bw[1], bw[2]});
     if (m > best) {
       best = m;
       best_t = k;
-      best_w[0] = wa, best_w[1] = wb, best_w[2] = wc;
+      std::copy(bw, bw + 3, best_w);
+      if (m >= 0.0f) break;  // inside: no other triangle does better than share an edge
     }
   }
   if (best >= -1e-5f) {
-    float sum = 0.0f;
-    for (int i = 0; i < 3; ++i) sum += std::max(best_w[i], 0.0f);
-    for (int i = 0; i < 3; ++i) w[t.triangles[best_t][static_cast<std::size_t>(i)]] += std::max(best_w[i], 0.0f) / sum;
-    return;
+    if (hint) *hint = static_cast<std::uint16_t>(best_t);
+    return put_triangle(t, best_t, best_w, w);
   }
   // Outside: the nearest point on the hull, between the two samples of its edge.
   float best_d = std::numeric_limits<float>::infinity();
-  std::uint16_t ea = 0, eb = 0;
+  std::size_t best_e = 0;
   float eu = 0.0f;
-  for (const auto& e : t.hull) {
+  for (std::size_t k = 0; k < t.hull.size(); ++k) {
+    const auto& e = t.hull[k];
     const vec2 a = points[e[0]], b = points[e[1]], ab = b - a;
     const float len2 = glm::dot(ab, ab);
     const float u = len2 > 0.0f ? std::clamp(glm::dot(p - a, ab) / len2, 0.0f, 1.0f) : 0.0f;
     const vec2 c = a + u * ab;
     const float dd = glm::dot(p - c, p - c);
-    if (dd < best_d) best_d = dd, ea = e[0], eb = e[1], eu = u;
+    if (dd < best_d) best_d = dd, best_e = k, eu = u;
   }
-  w[ea] += 1.0f - eu;
-  w[eb] += eu;
+  if (hint) *hint = static_cast<std::uint16_t>(nt + best_e);
+  w[t.hull[best_e][0]] += 1.0f - eu;
+  w[t.hull[best_e][1]] += eu;
 }
 
 }  // namespace anima::graph

@@ -86,10 +86,12 @@ Status ClipSet::set_sync_markers(ClipId id, std::span<const float> times) {
   ClipEntry& c = clips_[id];
   const std::string where = "clip '" + c.name + "' sync markers";
   if (times.empty() || times.size() > 256) return make_error("a clip takes 1 to 256 sync markers", where);
-  for (std::size_t k = 0; k < times.size(); ++k)
-    if (!std::isfinite(times[k]) || times[k] < 0.0f || times[k] >= c.duration_s || (k > 0 && !(times[k] > times[k - 1])))
+  if (!std::isfinite(times[0]) || times[0] < 0.0f || times[0] >= c.duration_s)
+    return make_error("marker 0 (" + std::to_string(times[0]) + " s) is not inside [0, duration)", where);
+  for (std::size_t k = 1; k < times.size(); ++k)
+    if (!std::isfinite(times[k]) || !(times[k] > times[k - 1]) || !(times[k] < times[0] + c.duration_s))
       return make_error("marker " + std::to_string(k) + " (" + std::to_string(times[k]) +
-                            " s) is not strictly after the previous one inside [0, duration)",
+                            " s) is not after the previous one and within one cycle of marker 0",
                         where);
   c.markers.assign(times.begin(), times.end());
   return ok();

@@ -247,7 +247,9 @@ Result<Graph> compile_graph(const GraphDesc& desc, const ClipSet& clips, GraphOp
                                 " (the clips of a blend space are kept in step marker by marker)",
                             w + ".clip");
         if (g.samples_.size() == st.first_sample) st.marker_count = static_cast<std::uint16_t>(clips[*c].markers.size());
-        g.samples_.push_back(Graph::Sample{*c, static_cast<std::uint16_t>(g.states_.size()), pos, speed});
+        const ClipEntry& e = clips[*c];
+        g.samples_.push_back(Graph::Sample{*c, static_cast<std::uint16_t>(g.states_.size()), pos, speed, e.duration_s,
+                                           e.markers[0], static_cast<std::uint16_t>(e.markers.size()), sd.loop});
         return ok();
       };
       st.first_sample = static_cast<std::uint32_t>(g.samples_.size());

@@ -20,6 +20,14 @@ float layer_weight(const Graph::Layer& layer, std::span<const float> params) {
   return std::isfinite(w) ? std::max(0.0f, w) : 0.0f;
 }
 
+// A sample's unwrapped clip time as a time inside the clip: loops wrap, one-shots clamp.
+float in_clip(const Graph::Sample& s, double t) {
+  const double d = s.duration_s;
+  if (!s.loop) return static_cast<float>(std::clamp(t, 0.0, d));
+  const double u = t - std::floor(t / d) * d;
+  return static_cast<float>(std::clamp(u, 0.0, d));
+}
+
 }  // namespace
 
 // ---- Scratch ----
@@ -49,6 +57,7 @@ GraphInstance GraphInstance::create(const Graph& graph) {
   g.prev_phase_.assign(states, 0.0);
   g.played_.assign(states, 0);
   g.sample_weight_.assign(graph.samples().size(), 0.0f);
+  g.blend_hint_.assign(states, 0);
   g.root_cache_.assign(graph.samples().size(), RootCache{});
   g.stack_capacity_ = graph.options().max_fading_states + 1;
   g.stacks_.assign(graph.machines().size() * g.stack_capacity_, ActiveState{});
@@ -64,10 +73,14 @@ GraphInstance GraphInstance::create(const Graph& graph) {
     L.before_last.resize(groups);
     L.joints.resize(graph.skeleton().joint_count());
   }
-  g.leaves_.resize(std::max<std::uint32_t>(1, graph.max_leaves()));
-  std::size_t moved = 0;
-  for (const Graph::Layer& layer : graph.layers()) moved += layer.max_leaves;
-  g.moved_.resize(moved);
+  std::uint32_t leaves = 0;
+  for (const Graph::Layer& layer : graph.layers()) {
+    g.leaf_offset_.push_back(leaves);
+    leaves += layer.max_leaves;
+  }
+  g.leaf_count_.assign(graph.layers().size(), 0);
+  g.leaves_.resize(std::max<std::uint32_t>(1, leaves));
+  g.moved_.resize(leaves);
   g.events_.resize(graph.options().max_events_per_advance);
   g.changes_.resize(graph.machines().size());  // at most one transition per machine per advance
   for (const Graph::Layer& layer : graph.layers()) {
@@ -76,6 +89,7 @@ GraphInstance GraphInstance::create(const Graph& graph) {
   }
   for (std::size_t m = 0; m < graph.machines().size(); ++m)
     if (g.running_[m]) g.compute_weights(static_cast<std::uint16_t>(m));
+  for (std::size_t l = 0; l < graph.layers().size(); ++l) g.gather_layer(l);
   return g;
 }
 
@@ -154,10 +168,7 @@ bool GraphInstance::machine_running(std::uint16_t machine) const {
 
 float GraphInstance::sample_time(std::uint32_t sample) const {
   const Graph::Sample& s = graph_->samples()[sample];
-  const ClipEntry& c = graph_->clips()[s.clip];
-  const double t = clip_time(sample, phase_[s.state]);
-  const auto mode = graph_->states()[s.state].loop ? mixer::PlaybackMode::kLoop : mixer::PlaybackMode::kClamp;
-  return static_cast<float>(mixer::map_time(t, c.duration_s, mode).position);
+  return in_clip(s, clip_time(sample, phase_[s.state]));
 }
 
 bool GraphInstance::inertializing(std::uint16_t layer) const {
@@ -197,7 +208,7 @@ void GraphInstance::compute_weights(std::uint16_t machine) {
       case MotionKind::kBlend1D: blend_weights_1d(g.blend_x(st), g.blend_order(st), params_[st.x_parameter], w); break;
       case MotionKind::kBlend2D:
         blend_weights_2d(g.blend_points(st), g.blend_triangulation(st), vec2(params_[st.x_parameter], params_[st.y_parameter]),
-                         w);
+                         w, &blend_hint_[stacks_[machine * stack_capacity_ + e].state]);
         break;
       case MotionKind::kMachine: compute_weights(st.sub_machine); break;
     }
@@ -206,18 +217,18 @@ void GraphInstance::compute_weights(std::uint16_t machine) {
 
 double GraphInstance::clip_time(std::uint32_t sample, double phase) const {
   const Graph::Sample& s = graph_->samples()[sample];
-  const ClipEntry& c = graph_->clips()[s.clip];
-  const double d = c.duration_s;
-  if (!graph_->states()[s.state].loop) return std::clamp(phase, 0.0, 1.0) * d;
-  const std::size_t M = c.markers.size();
-  if (M == 1) return c.markers[0] + phase * d;
+  const double d = s.duration_s;
+  if (!s.loop) return std::clamp(phase, 0.0, 1.0) * d;
+  if (s.marker_count == 1) return s.first_marker_s + phase * d;
+  const auto& markers = graph_->clips()[s.clip].markers;
+  const std::size_t M = markers.size();
   const double sm = phase * static_cast<double>(M);
   const double k = std::floor(sm);
   const double f = sm - k;
   const double cycle = std::floor(k / static_cast<double>(M));
   const auto kk = static_cast<std::size_t>(std::clamp(k - cycle * static_cast<double>(M), 0.0, static_cast<double>(M - 1)));
-  const double m0 = c.markers[kk];
-  const double m1 = kk + 1 < M ? c.markers[kk + 1] : c.markers[0] + d;
+  const double m0 = markers[kk];
+  const double m1 = kk + 1 < M ? markers[kk + 1] : markers[0] + d;
   return cycle * d + m0 + f * (m1 - m0);
 }
 
@@ -225,30 +236,32 @@ double GraphInstance::clip_time(std::uint32_t sample, double phase) const {
 // the segment it moves into).
 double GraphInstance::phase_rate(const Graph::State& st, double phase) const {
   const Graph& g = *graph_;
-  double speed = st.speed;
+  float speed = st.speed;
   if (st.speed_parameter != kNone) speed *= params_[st.speed_parameter];
-  if (speed == 0.0 || !std::isfinite(speed)) return 0.0;
-  const double M = st.marker_count;
-  double sm = phase * M;
-  const double k = speed > 0.0 ? std::floor(sm) : std::ceil(sm) - 1.0;
-  const double kk = k - std::floor(k / M) * M;  // segment index in [0, M)
-  double sws = 0.0, swl = 0.0;
-  for (std::uint32_t i = 0; i < st.sample_count; ++i) {
-    const float w = sample_weight_[st.first_sample + i];
-    if (!(w > 0.0f)) continue;
-    const Graph::Sample& s = g.samples()[st.first_sample + i];
-    const ClipEntry& c = g.clips()[s.clip];
-    double len = c.duration_s;
-    if (st.loop && st.marker_count > 1) {
-      const auto seg = static_cast<std::size_t>(std::clamp(kk, 0.0, M - 1.0));
-      const double m0 = c.markers[seg];
-      const double m1 = seg + 1 < c.markers.size() ? c.markers[seg + 1] : c.markers[0] + c.duration_s;
-      len = (m1 - m0) * M;
+  if (speed == 0.0f || !std::isfinite(speed)) return 0.0;
+  const float* w = sample_weight_.data() + st.first_sample;
+  const Graph::Sample* samples = g.samples().data() + st.first_sample;
+  float sws = 0.0f, swl = 0.0f;
+  if (!st.loop || st.marker_count == 1) {  // the common case: whole cycles
+    for (std::uint32_t i = 0; i < st.sample_count; ++i) {
+      sws += w[i] * samples[i].speed;
+      swl += w[i] * samples[i].duration_s;
     }
-    sws += w * s.speed;
-    swl += w * len;
+    return swl > 0.0f ? static_cast<double>(speed * sws) / swl : 0.0;
   }
-  return swl > 0.0 ? speed * sws / swl : 0.0;
+  const double M = st.marker_count;
+  const double sm = phase * M;
+  const double k = speed > 0.0f ? std::floor(sm) : std::ceil(sm) - 1.0;
+  const auto seg = static_cast<std::size_t>(std::clamp(k - std::floor(k / M) * M, 0.0, M - 1.0));  // in [0, M)
+  for (std::uint32_t i = 0; i < st.sample_count; ++i) {
+    if (!(w[i] > 0.0f)) continue;
+    const auto& markers = g.clips()[samples[i].clip].markers;
+    const double m0 = markers[seg];
+    const double m1 = seg + 1 < markers.size() ? markers[seg + 1] : markers[0] + samples[i].duration_s;
+    sws += w[i] * samples[i].speed;
+    swl += w[i] * static_cast<float>((m1 - m0) * M);
+  }
+  return swl > 0.0f ? static_cast<double>(speed * sws) / swl : 0.0;
 }
 
 void GraphInstance::advance_phases(std::uint16_t machine, float dt) {
@@ -295,7 +308,8 @@ void GraphInstance::advance_phases(std::uint16_t machine, float dt) {
   }
 }
 
-std::size_t GraphInstance::gather_leaves(std::uint16_t machine, float weight, std::size_t count) {
+std::size_t GraphInstance::gather_leaves(std::uint16_t machine, float weight, Leaf* out, std::size_t count,
+                                         std::size_t capacity) const {
   const Graph& g = *graph_;
   const std::uint16_t n = stack_size_[machine];
   const ActiveState* stack = stacks_.data() + machine * stack_capacity_;
@@ -304,7 +318,7 @@ std::size_t GraphInstance::gather_leaves(std::uint16_t machine, float weight, st
     if (!(w > 0.0f)) continue;
     const Graph::State& st = g.states()[stack[e].state];
     if (st.kind == MotionKind::kMachine) {
-      count = gather_leaves(st.sub_machine, w, count);
+      count = gather_leaves(st.sub_machine, w, out, count, capacity);
       continue;
     }
     for (std::uint32_t k = 0; k < st.sample_count; ++k) {
@@ -312,25 +326,33 @@ std::size_t GraphInstance::gather_leaves(std::uint16_t machine, float weight, st
       if (!(lw > 0.0f)) continue;
       const std::uint32_t sample = st.first_sample + k;
       std::size_t i = 0;
-      while (i < count && leaves_[i].sample != sample) ++i;
+      while (i < count && out[i].sample != sample) ++i;
       if (i == count) {
-        if (count == leaves_.size()) continue;  // cannot happen: max_leaves bounds distinct samples
-        leaves_[count++] = Leaf{sample, 0.0f};
+        if (count == capacity) continue;  // cannot happen: max_leaves bounds distinct samples
+        out[count++] = Leaf{sample, 0.0f};
       }
-      leaves_[i].weight += lw;
+      out[i].weight += lw;
     }
   }
   return count;
 }
 
-void GraphInstance::fire_events(std::uint16_t layer, std::size_t leaf_count) {
+void GraphInstance::gather_layer(std::size_t l) {
+  const Graph::Layer& layer = graph_->layers()[l];
+  leaf_count_[l] = static_cast<std::uint32_t>(
+      gather_leaves(layer.machine, 1.0f, leaves_.data() + leaf_offset_[l], 0, layer.max_leaves));
+}
+
+void GraphInstance::fire_events(std::uint16_t layer) {
   const Graph& g = *graph_;
+  const Leaf* leaves = leaves_.data() + leaf_offset_[layer];
+  const std::size_t leaf_count = leaf_count_[layer];
   const ClipSet& clips = g.clips();
   // Layers that cannot move the root (no root joint, weight 0, masked off) record nothing.
   const Graph::Layer& L = g.layers()[layer];
   const bool root_moves = clips.root_joint() >= 0 && (layer == 0 || layer_weight(L, params_) * L.root_mask > 0.0f);
   for (std::size_t i = 0; i < leaf_count; ++i) {
-    const Leaf& leaf = leaves_[i];
+    const Leaf& leaf = leaves[i];
     const Graph::Sample& s = g.samples()[leaf.sample];
     const Graph::State& st = g.states()[s.state];
     const ClipEntry& c = clips[s.clip];
@@ -575,22 +597,24 @@ Status GraphInstance::advance(float dt_s) {
     advance_count_ = 1;
   }
   const auto layers = g.layers();
-  // 1-3: weights, phases, events, and what moved the root (root_motion() adds it up).
+  // Per layer: weights, phases, fades, then events and what moved the root (root_motion()
+  // adds it up) from what played, then transitions. The leaves gathered here are what
+  // evaluate() blends, gathered again only where a transition changed them.
   moved_count_ = 0;
   root_motion_ready_ = false;
   for (std::size_t l = 0; l < layers.size(); ++l) {
     const Graph::Layer& layer = layers[l];
     compute_weights(layer.machine);
     advance_phases(layer.machine, dt_s);
-    fire_events(static_cast<std::uint16_t>(l), gather_leaves(layer.machine, 1.0f, 0));
-  }
-  // 4-5: fades, then transitions.
-  for (const Graph::Layer& layer : layers) {
     progress_fades(layer.machine, dt_s);
+    gather_layer(l);
+    fire_events(static_cast<std::uint16_t>(l));
     const std::size_t before = change_count_;
     try_transitions(layer.machine);
-    // A state that just started needs its weights for evaluate(); the others have theirs.
-    if (change_count_ != before) compute_weights(layer.machine);
+    if (change_count_ != before) {  // the state that started needs its weights and leaves
+      compute_weights(layer.machine);
+      gather_layer(l);
+    }
   }
   // 6: triggers not consumed expire.
   for (std::size_t p = 0; p < params_.size(); ++p) {
@@ -716,16 +740,14 @@ Status GraphInstance::evaluate(EvaluationScratch& scratch, std::span<runtime::So
     LayerState& L = layers_[l];
     const float w = l == 0 ? 1.0f : layer_weight(layer, params_);
     if (!(w > 0.0f) && !layer.inertializes) continue;
-    const std::size_t count = gather_leaves(layer.machine, 1.0f, 0);
+    const Leaf* leaves = leaves_.data() + leaf_offset_[l];
+    const std::size_t count = leaf_count_[l];
     for (std::size_t i = 0; i < count; ++i) {
-      const Leaf& leaf = leaves_[i];
+      const Leaf& leaf = leaves[i];
       const std::span<runtime::SoaTransform> pose(scratch.poses_.data() + i * groups, groups);
       const Graph::Sample& s = g.samples()[leaf.sample];
-      const ClipEntry& c = clips[s.clip];
-      const bool loop = g.states()[s.state].loop;
       const double t = clip_time(leaf.sample, phase_[s.state]);
-      const float at = static_cast<float>(
-          mixer::map_time(t, c.duration_s, loop ? mixer::PlaybackMode::kLoop : mixer::PlaybackMode::kClamp).position);
+      const float at = in_clip(s, t);
       ANIMA_CHECK(clips.sample(s.clip, at, nullptr, pose));
       scratch.inputs_[i] = runtime::BlendInput{pose, leaf.weight};
       if (root >= 0) {  // the root where it was sampled, for root_motion()

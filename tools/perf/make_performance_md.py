@@ -33,6 +33,15 @@ FAMILIES = [
      "BM_controller_3tracks: 100 pab characters, walk and jog on the base layer and crossarms on an "
      "upper-body layer (mask from Spine), all synced; clips 0 packed, 1 compressed, 2 raw; l2m 1 adds "
      "local_to_model_soa. BM_mixer_controller: 3 tracks with a cross-fade running, AoS output."),
+    ("The animation graph: 1,000 characters per frame", r"^BM_character_(graph|bare)_1000/",
+     ["characters_per_ms", "clips_per_character"],
+     "BM_character_graph_1000: each character an 8-state graph (idle, a 2D blend space of 5 clips, "
+     "start, stop, two turns, jump, land) driven by its own stick pattern: parameters, advance, evaluate "
+     "into SoA, local-to-model; root_motion 1 also adds up the root motion (what drives a capsule). "
+     "BM_character_bare_1000: the clips the graph sampled, at the same times and weights (recorded from "
+     "it), sampled, blended and put to model space without the graph. rig 0 = procedural humanoid "
+     "(27 joints), 1 = pab (67 joints). Real time; threads over TBB. The overhead table below divides "
+     "the two."),
     ("Stages and batches", r"^BM_pipeline_(stage|batch)/", ["characters_per_ms"],
      "pipeline_batch: 1,000 characters over TBB (threads 0 = all cores), real time."),
     ("Skinning (positions + normals)", r"^BM_skinning(_dq)?/", ["items_per_second"],
@@ -159,6 +168,31 @@ def family_table(benches, pattern, counters):
     return head
 
 
+def graph_overhead(benches):
+    """The graph's cost over the same sampling without it, per rig and thread count."""
+    by = {}
+    for b in benches:
+        m = re.match(r"^BM_character_(graph|bare)_1000/rig:(\d)/threads:(\d)(?:/root_motion:(\d))?", b.get("run_name", b["name"]))
+        if m:
+            scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b.get("time_unit", "ns")]
+            by[(m.group(1), m.group(2), m.group(3), m.group(4))] = b.get("real_time") * scale  # ms
+    rows = []
+    for rig, label in (("0", "procedural humanoid"), ("1", "pab")):
+        for threads in ("1", "2"):
+            bare = by.get(("bare", rig, threads, None))
+            g0, g1 = by.get(("graph", rig, threads, "0")), by.get(("graph", rig, threads, "1"))
+            if not (bare and g0 and g1):
+                continue
+            rows.append("| %s | %s | %.3f ms | %.3f ms (+%.0f%%) | %.3f ms (+%.0f%%) |" % (
+                label, threads, bare, g0, 100.0 * (g0 / bare - 1.0), g1, 100.0 * (g1 / bare - 1.0)))
+    if not rows:
+        return []
+    return ["### The graph's own overhead (same run)", "",
+            "1,000 characters per frame, real time, medians. Target (issue 19): <= 1 ms on "
+            "2 cores, overhead <= 25%.", "",
+            "| rig | threads | without the graph | graph | graph + root motion |", "|---|---|---|---|---|"] + rows + [""]
+
+
 def render(out_dir, target):
     info = json.load(open(os.path.join(out_dir, "machine.json")))
     benches, ctx = medians(os.path.join(out_dir, "anima_bench.json"))
@@ -178,6 +212,7 @@ def render(out_dir, target):
         if note:
             lines += [note, ""]
         lines += [family_table(benches, pattern, counters)]
+    lines += graph_overhead(benches)
     # Loading.
     lb, _ = medians(os.path.join(out_dir, "bench_runtime.json"))
     lines += ["## Runtime jobs and loading (bench_runtime)", "", family_table(lb, r".", [])]

@@ -81,6 +81,26 @@ TEST(BlendSpace2D, TriangulationIsDelaunayAndWeightsReproduceThePoint) {
   }
 }
 
+TEST(BlendSpace2D, TheHintChangesNothingButTheSearch) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-2.0f, 2.0f);
+  std::vector<vec2> pts;
+  for (int i = 0; i < 9; ++i) pts.push_back(vec2(u(rng), u(rng)));
+  auto t = triangulate(pts);
+  ASSERT_TRUE(t);
+  EXPECT_TRUE(t->convex_hull);
+  std::uint16_t hint = 0;
+  std::vector<float> a(pts.size()), b(pts.size());
+  vec2 p(0.0f);
+  for (int step = 0; step < 2000; ++step) {
+    p += vec2(u(rng), u(rng)) * 0.05f;  // a wandering stick, in and out of the hull
+    p = glm::clamp(p, vec2(-4.0f), vec2(4.0f));
+    blend_weights_2d(pts, *t, p, a);
+    blend_weights_2d(pts, *t, p, b, &hint);
+    for (std::size_t k = 0; k < pts.size(); ++k) ASSERT_NEAR(a[k], b[k], 1e-5f) << step;
+  }
+}
+
 TEST(BlendSpace2D, ASampleAloneGetsAllTheWeight) {
   // The locomotion layout: idle at the centre, walk and run forward, strafes to the sides.
   const std::vector<vec2> pts = {{0, 0}, {0, 1.4f}, {0, 3.5f}, {-1.4f, 0}, {1.4f, 0}};

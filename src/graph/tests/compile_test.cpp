@@ -143,7 +143,7 @@ TEST(GraphCompile, BlendSpaceClipsNeedTheSameSyncMarkerCount) {
   ASSERT_FALSE(g);
   EXPECT_EQ(g.error().where, "machines[0].states[1].blend1d.samples[1].clip");
   EXPECT_NE(g.error().what.find("has 1 sync markers"), std::string::npos) << g.error().what;
-  const float bad[] = {0.5f, 0.2f};
+  const float bad[] = {0.5f, 0.2f};  // not increasing
   EXPECT_FALSE(set.set_sync_markers(walk, bad));
 }
 

@@ -23,10 +23,18 @@ void blend_weights_1d(std::span<const float> x, std::span<const std::uint16_t> o
 struct Triangulation {
   std::vector<std::array<std::uint16_t, 3>> triangles;  // counter-clockwise
   std::vector<std::array<std::uint16_t, 2>> hull;       // boundary edges
+  // Per triangle, the affine map from a point to its first two barycentric weights:
+  // w0 = m[0] x + m[1] y + m[2], w1 = m[3] x + m[4] y + m[5] (w2 = 1 - w0 - w1).
+  std::vector<std::array<float, 6>> barycentric;
+  bool convex_hull = false;  // the hull edges bound a convex polygon (what Delaunay gives)
 };
 // Delaunay triangulation of at least three points. Errors: fewer than 3, two points closer
 // than 1e-6 of the layout's size, or all on one line (use a 1D space).
 Result<Triangulation> triangulate(std::span<const vec2> points);
-void blend_weights_2d(std::span<const vec2> points, const Triangulation& t, vec2 p, std::span<float> weights);
+// `hint` (optional, per caller: start at 0) remembers the triangle or hull edge the last point
+// fell on; a point near the last one is then placed without searching. The weights are the
+// same with or without it.
+void blend_weights_2d(std::span<const vec2> points, const Triangulation& t, vec2 p, std::span<float> weights,
+                      std::uint16_t* hint = nullptr);
 
 }  // namespace anima::graph

@@ -33,11 +33,13 @@ struct ClipEntry {
   compress::PackedJoint packed_root;
   compress::CompressedJoint compressed_root;
   Transform root_begin, root_end;  // the root joint at time 0 and at the duration
-  // Sync markers: clip times, strictly increasing inside [0, duration), that split the cycle
-  // into segments (e.g. left foot down, right foot down). Cycles blended together advance
-  // segment by segment, so each marker is reached by every clip at the same moment even where
-  // the clips put it at different fractions of their cycle. Default: one marker at 0 (plain
-  // normalized time).
+  // Sync markers: clip times that split the cycle into segments (e.g. left foot down, right
+  // foot down); phase 0 is the first. Cycles blended together advance segment by segment, so
+  // each marker is reached by every clip at the same moment even where the clips put it at
+  // different fractions of their cycle. The first is inside [0, duration), the others strictly
+  // increasing and less than a cycle after it (a time past the duration stands for the next
+  // cycle's: a run whose left foot lands at 0.45 s and right at 0.1 s of 0.7 is {0.45, 0.8}).
+  // Default: one marker at 0 (plain normalized time).
   std::vector<float> markers{0.0f};
 };
 
@@ -52,7 +54,7 @@ class ClipSet {
   Result<ClipId> add(std::string name, const CompressedClip& clip, std::span<const ClipEvent> events = {});
 
   // Replaces a clip's sync markers (ClipEntry::markers; see foot_contacts.h to find them).
-  // Errors: unknown clip, no marker, times not strictly increasing inside [0, duration).
+  // Errors: unknown clip, no marker or more than 256, times out of order (as above).
   Status set_sync_markers(ClipId id, std::span<const float> times);
 
   std::optional<ClipId> find(std::string_view name) const;

@@ -72,6 +72,11 @@ class Graph {
     std::uint16_t state = 0;  // the state playing it
     vec2 at{0.0f};
     float speed = 1.0f;
+    // Copied from the clip set, so that per-frame timing reads one small record.
+    float duration_s = 0.0f;
+    float first_marker_s = 0.0f;
+    std::uint16_t marker_count = 1;
+    bool loop = true;  // the state's
   };
   struct State {
     std::string name;

@@ -197,8 +197,9 @@ class GraphInstance {
   double phase_rate(const Graph::State& st, double phase) const;
   double clip_time(std::uint32_t sample, double phase) const;  // unwrapped seconds
   // Leaves of a layer's machine tree with their weights (merged by sample), into leaves_.
-  std::size_t gather_leaves(std::uint16_t machine, float weight, std::size_t count);
-  void fire_events(std::uint16_t layer, std::size_t leaf_count);
+  std::size_t gather_leaves(std::uint16_t machine, float weight, Leaf* out, std::size_t count, std::size_t capacity) const;
+  void gather_layer(std::size_t layer);  // into leaves_ at the layer's offset
+  void fire_events(std::uint16_t layer);
   void progress_fades(std::uint16_t machine, float dt);
   void update_weights(std::uint16_t machine);
   bool exit_passed(std::uint16_t state, float exit_phase) const;
@@ -215,6 +216,7 @@ class GraphInstance {
   std::vector<std::uint32_t> played_;  // advance counter when each state last played
   std::uint32_t advance_count_ = 0;
   std::vector<float> sample_weight_;  // per sample: its weight inside its state
+  std::vector<std::uint16_t> blend_hint_;  // per state: where its 2D blend space last found its point
   std::vector<RootCache> root_cache_;  // per sample
   std::uint32_t stack_capacity_ = 0;
   std::vector<ActiveState> stacks_;  // per machine, stack_capacity_ entries
@@ -222,7 +224,8 @@ class GraphInstance {
   std::vector<char> running_;
   std::vector<std::uint32_t> entered_;  // advance counter when each machine was (re)started
   std::vector<LayerState> layers_;
-  std::vector<Leaf> leaves_;
+  std::vector<Leaf> leaves_;  // what each layer plays now: from leaf_offset_[l], leaf_count_[l] of them
+  std::vector<std::uint32_t> leaf_offset_, leaf_count_;
   std::vector<GraphEvent> events_;
   std::size_t event_count_ = 0, dropped_events_ = 0;
   std::vector<StateChange> changes_;
