@@ -1,27 +1,10 @@
 // Counts heap allocations made while a graph instance runs its per-frame calls.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 
 #include "graph_fixture.h"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// GCC 12 flags free() in a replaced operator delete as mismatched with new: a false positive here,
-// since this operator new allocates with malloc.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { ::operator delete(p); }
+#include "anima/test/count_allocations.h"
 
 namespace anima::graph {
 namespace {
@@ -41,7 +24,7 @@ TEST(GraphNoAlloc, AdvanceAndEvaluateDoNotAllocate) {
   std::vector<runtime::SoaTransform> pose(runtime::soa_size(rig().skeleton.joint_count()));
   const std::uint16_t speed = *g.find_parameter("speed"), wave = *g.find_parameter("wave"), jump = *g.find_parameter("jump");
   std::size_t changes = 0, events = 0;
-  g_counting = true;
+  test::AllocationCount count;
   for (int f = 0; f < 600; ++f) {
     const float t = f / 60.0f;
     (void)gi.set_float(speed, 2.0f + 2.0f * std::sin(t));
@@ -52,8 +35,7 @@ TEST(GraphNoAlloc, AdvanceAndEvaluateDoNotAllocate) {
     changes += gi.state_changes().size();
     events += gi.events().size();
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(count.stop(), 0);
   EXPECT_GT(changes, 8u);  // the run went through transitions, inertialization and one-shots
   EXPECT_GT(events, 10u);
 }

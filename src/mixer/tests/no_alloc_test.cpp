@@ -1,30 +1,13 @@
 // Counts heap allocations made while the controller runs its per-frame calls.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <cstdlib>
 #include <memory>
-#include <new>
 #include <vector>
 
 #include "anima/mixer/controller.h"
 #include "anima/procedural/humanoid.h"
-
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// GCC 12 flags free() in a replaced operator delete as mismatched with new: a false positive here,
-// since this operator new allocates with malloc.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { ::operator delete(p); }
+#include "anima/test/count_allocations.h"
 
 namespace anima {
 namespace {
@@ -64,21 +47,19 @@ TEST(ControllerNoAlloc, UpdateAndEvaluateDoNotAllocate) {
     ASSERT_TRUE(ctl.update(1.0f / 60.0f).has_value());
     ASSERT_TRUE(ctl.evaluate(pose).has_value());
   }
-  // The counter works: a heap string made in the window is seen.
-  g_allocations = 0;
-  g_counting = true;
-  auto probe = std::make_unique<std::vector<double>>(1000, 1.0);
-  g_counting = false;
-  EXPECT_GE(g_allocations.load(), 1);
-  EXPECT_EQ(probe->size(), 1000u);
-  g_allocations = 0;
-  g_counting = true;
+  // The counter works: a heap block made in the window is seen.
+  {
+    test::AllocationCount probe_count;
+    auto probe = std::make_unique<std::vector<double>>(1000, 1.0);
+    EXPECT_GE(probe_count.stop(), 1);
+    EXPECT_EQ(probe->size(), 1000u);
+  }
+  test::AllocationCount count;
   for (int i = 0; i < 300; ++i) {
     (void)ctl.update(1.0f / 60.0f);
     (void)ctl.evaluate(pose);
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(count.stop(), 0);
   EXPECT_GT(fired, 4);
 }
 

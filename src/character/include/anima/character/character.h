@@ -1,0 +1,127 @@
+#pragma once
+// Character: one game character, put together (the book's chapter 16). Per frame,
+//   stick -> locomotion (smoothing, gait, limited turns, jump anticipation)
+//         -> graph parameters -> advance -> evaluate (the local pose)
+//         -> root motion -> the mover (capsule) -> the character's world transform
+//         -> world-space joint matrices -> foot locking (planted feet held by leg IK).
+// The velocity is the animation's (root motion), so the feet do not slide; the mover (a physics
+// capsule, or GroundMover without physics) decides where the character ends up, and the pose
+// follows it where the world blocks the motion. The facing is the locomotion's heading (turns
+// limited in degrees per second); the clips' own yaw is taken out of the pose.
+//
+// Shared between instances: the CharacterSetup (graph, settings). Per instance: the Character
+// (graph instance, locomotion state, its pose buffers). Per thread: a graph::EvaluationScratch.
+// update() allocates nothing.
+//
+// The graph is driven through parameters of these names, each set when the graph has it with
+// that type: "speed" (float, m/s asked), "walk_rate" (float, the walk's playback rate: slower
+// walks play slower), "gait" (float: 0 idle, 1 walk, 2 run), "run" (bool), "turn" (float,
+// radians from the facing to the stick), "turn_in_place" (bool), "pivot" (bool), "jump"
+// (trigger, at the press: the anticipation plays), "lift_off" (trigger), "grounded" (bool).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "anima/character/foot_lock.h"
+#include "anima/character/locomotion.h"
+#include "anima/core/math.h"
+#include "anima/core/result.h"
+#include "anima/graph/graph.h"
+#include "anima/graph/instance.h"
+#include "anima/ik/ground.h"
+#include "anima/runtime/soa.h"
+
+namespace anima::character {
+
+// What moves the character through the world.
+class Mover {
+ public:
+  virtual ~Mover() = default;
+  // One step of dt > 0 seconds at the desired horizontal velocity (m/s; y ignored), leaving the
+  // ground at jump_speed m/s upward when > 0 (on the ground only).
+  virtual void move(const vec3& velocity, float jump_speed, float dt) = 0;
+  virtual vec3 feet() const = 0;  // the bottom of the capsule, world space
+  virtual bool on_ground() const = 0;
+};
+
+// A mover without physics: stands on an ik::Ground (or the plane y = 0), steps up and down to
+// what is under it within step_height, falls and jumps ballistically. No walls.
+class GroundMover final : public Mover {
+ public:
+  GroundMover(const ik::Ground* ground, const vec3& feet, float gravity = 9.81f, float step_height = 0.35f);
+  void move(const vec3& velocity, float jump_speed, float dt) override;
+  vec3 feet() const override { return feet_; }
+  bool on_ground() const override { return on_ground_; }
+
+ private:
+  float ground_height(float x, float z, float from_y) const;  // NaN: nothing under
+  const ik::Ground* ground_;
+  vec3 feet_;
+  float gravity_, step_height_;
+  float vertical_speed_ = 0.0f;
+  bool on_ground_ = true;
+};
+
+struct CharacterSetup {
+  const graph::Graph* graph = nullptr;  // borrowed; its clips and skeleton too
+  LocomotionSettings locomotion;
+  float walk_clip_mps = 1.4f;  // the walk clip's own root speed (walk_rate = speed over it, <= 1)
+  float jump_speed_mps = 4.0f;
+  // Foot locking (foot_lock.h): the legs (hip -1: none) and the ground the feet stand on
+  // (null: the plane y = 0; borrowed).
+  std::array<FootLockLeg, 2> legs{};
+  FootLockSettings foot_lock;
+  const ik::Ground* ground = nullptr;
+};
+
+// The legs of a skeleton by joint names (hip, knee, ankle of the left then the right leg), with
+// their planted heights from the rest pose. Errors: a missing joint, not a chain.
+Result<std::array<FootLockLeg, 2>> legs_by_name(const Skeleton& skeleton, const char* const (&left)[3],
+                                                const char* const (&right)[3]);
+
+class Character {
+ public:
+  // Errors: no graph, settings out of range, a root joint the clip set does not have.
+  static Result<Character> create(const CharacterSetup& setup, Mover& mover, float yaw_rad = 0.0f);
+
+  // One frame of dt seconds (finite, > 0). The scratch must be for the setup's graph.
+  Status update(float dt, const LocomotionInput& input, graph::EvaluationScratch& scratch);
+
+  // Joint matrices in world space after the last update (or the rest pose at the start).
+  std::span<const mat4> model() const { return model_; }
+  // The local pose (SoA, root motion taken out) the matrices were made from.
+  std::span<const runtime::SoaTransform> local_pose() const { return local_; }
+  // The character's transform: its feet on the mover's, turned by its yaw.
+  mat4 transform() const;
+  vec3 position() const { return mover_->feet(); }
+  bool on_ground() const { return mover_->on_ground(); }
+  float yaw() const { return yaw_; }
+  // The horizontal velocity the animation asked of the mover in the last update.
+  vec3 asked_velocity() const { return asked_; }
+  const LocomotionOutput& locomotion() const { return out_; }
+  const LocomotionState& locomotion_state() const { return state_; }
+  const graph::GraphInstance& graph() const { return instance_; }
+  graph::GraphInstance& graph() { return instance_; }
+
+ private:
+  struct Params {
+    std::uint16_t speed, walk_rate, gait, run, turn, turn_in_place, pivot, jump, lift_off, grounded;
+  };
+  Character(const CharacterSetup& setup, Mover& mover, graph::GraphInstance instance);
+  void set(std::uint16_t p, float v);
+  const CharacterSetup* setup_;
+  Mover* mover_;
+  graph::GraphInstance instance_;
+  Params params_{};
+  LocomotionState state_;
+  LocomotionOutput out_;
+  float yaw_ = 0.0f;
+  vec3 asked_{0.0f};
+  std::vector<runtime::SoaTransform> local_;
+  std::vector<Transform> local_aos_;  // for foot locking (the IK jobs work on transforms)
+  std::vector<mat4> model_;
+  std::array<FootLockState, 2> feet_{};
+};
+
+}  // namespace anima::character

@@ -1,0 +1,163 @@
+// The Character on the procedural humanoid's walk and run: speeds, the capsule under the root,
+// feet that do not slide, turns within their limit, jumps, no allocation.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "anima/character/character.h"
+#include "anima/character/metrics.h"
+#include "anima/offline/pack_clip.h"
+#include "anima/procedural/humanoid.h"
+#include "character_fixture.h"
+
+namespace anima::character {
+namespace {
+
+constexpr float kDt = 1.0f / 60.0f;
+constexpr float kPi = 3.14159265358979f;
+using testing::Fixture;
+using testing::fixture;
+
+struct Sim {
+  GroundMover mover{nullptr, vec3(0.0f)};
+  graph::EvaluationScratch scratch = graph::EvaluationScratch::for_graph(*fixture().graph);
+  Character character = Character::create(fixture().setup, mover).value();
+};
+
+TEST(Character, FullStickReachesTheRunAndTheCapsuleCarriesTheRoot) {
+  const Fixture& f = fixture();
+  auto r = std::make_unique<Sim>();
+  LocomotionInput in;
+  in.stick = vec2(0.0f, 1.0f);
+  float t90 = -1.0f, gap = 0.0f;
+  for (int k = 1; k <= 180; ++k) {
+    ASSERT_TRUE(r->character.update(kDt, in, r->scratch));
+    const float speed = glm::length(r->character.asked_velocity());
+    if (t90 < 0.0f && speed >= 0.9f * f.run.speed_mps) t90 = k * kDt;
+    // The root joint stays on the capsule (x, z), whatever the clip's root does.
+    const vec3 root = vec3(r->character.model()[0][3]);
+    gap = std::max(gap, std::hypot(root.x - r->character.position().x, root.z - r->character.position().z));
+  }
+  EXPECT_EQ(r->character.locomotion().gait, Gait::kRun);
+  EXPECT_NEAR(glm::length(r->character.asked_velocity()), f.run.speed_mps, 0.05f * f.run.speed_mps);
+  EXPECT_GT(t90, 0.0f);
+  EXPECT_LT(t90, 0.6f);  // the stick's rise and the blend (measured, not a target)
+  EXPECT_LT(gap, 1e-4f);
+  // It went forward (+z): three seconds, mostly at a run.
+  EXPECT_GT(r->character.position().z, 7.0f);
+  EXPECT_NEAR(r->character.position().x, 0.0f, 1e-3f);
+}
+
+// The worst planted-foot drift over 4 s at a stick (after the start), from the world matrices;
+// `push` scales the velocity asked of the mover (1: as the animation asks).
+float foot_slide(float stick, float push, std::size_t* contacts, bool lock = false) {
+  const Fixture& f = fixture();
+  CharacterSetup setup = f.setup;
+  setup.foot_lock.enabled = lock;
+  struct PushedMover final : Mover {
+    GroundMover inner{nullptr, vec3(0.0f)};
+    float push = 1.0f;
+    void move(const vec3& v, float jump, float dt) override { inner.move(v * push, jump, dt); }
+    vec3 feet() const override { return inner.feet(); }
+    bool on_ground() const override { return inner.on_ground(); }
+  } mover;
+  mover.push = push;
+  auto scratch = graph::EvaluationScratch::for_graph(*f.graph);
+  auto character = Character::create(setup, mover).value();
+  LocomotionInput in;
+  in.stick = vec2(0.0f, stick);
+  FootSlideMeter meter(f.planted);
+  std::array<vec3, 4> points;
+  const std::array<float, 4> ground{};
+  for (int k = 0; k < 330; ++k) {
+    EXPECT_TRUE(character.update(kDt, in, scratch));
+    if (k < 90) continue;  // past the start
+    for (std::size_t i = 0; i < 4; ++i) points[i] = vec3(character.model()[static_cast<std::size_t>(f.foot_points[i])][3]);
+    meter.add(points, ground);
+  }
+  *contacts = meter.contacts();
+  return meter.max_slide_m();
+}
+
+TEST(Character, PlantedFeetDoNotSlideAtAnySpeed) {
+  for (float stick : {0.45f, 0.7f, 1.0f}) {  // slow walk (played slower), walk, run
+    std::size_t contacts = 0;
+    const float slide = foot_slide(stick, 1.0f, &contacts);
+    EXPECT_GT(contacts, 8u) << stick;
+    // Measured 0.79, 0.99 and 0.40 cm (2026-12-22); the target is 1.5.
+    EXPECT_LT(slide, 0.013f) << "stick " << stick << ": " << slide * 100 << " cm";
+  }
+  // The meter sees sliding: a capsule pushed 10% faster than the animation drags the feet.
+  std::size_t contacts = 0;
+  const float dragged = foot_slide(0.7f, 1.1f, &contacts);
+  EXPECT_GT(dragged, 0.03f);
+  // Foot locking holds them (measured 1.34 cm) where the mover and the animation disagree.
+  const float locked = foot_slide(0.7f, 1.1f, &contacts, true);
+  EXPECT_LT(locked, 0.016f);
+  EXPECT_LT(locked, 0.5f * dragged);
+}
+
+TEST(Character, TurnsStayWithinTheLimitAndFollowTheStick) {
+  auto r = std::make_unique<Sim>();
+  LocomotionInput in;
+  in.stick = vec2(0.0f, 0.6f);
+  for (int k = 0; k < 60; ++k) ASSERT_TRUE(r->character.update(kDt, in, r->scratch));
+  in.stick = vec2(0.6f, 0.0f);  // to the right: yaw -90 degrees
+  float prev = r->character.yaw(), worst = 0.0f;
+  for (int k = 0; k < 90; ++k) {
+    ASSERT_TRUE(r->character.update(kDt, in, r->scratch));
+    worst = std::max(worst, std::abs(yaw_difference(prev, r->character.yaw())) / kDt);
+    prev = r->character.yaw();
+  }
+  EXPECT_LE(worst * 180.0f / kPi, fixture().setup.locomotion.stick.turn_rate_dps + 0.01f);
+  EXPECT_NEAR(r->character.yaw(), -kPi / 2, 1e-3f);
+  // Now moving toward -x.
+  const vec3 v = r->character.asked_velocity();
+  EXPECT_LT(v.x, -0.5f);
+  EXPECT_NEAR(v.z, 0.0f, 0.05f);
+}
+
+TEST(Character, LettingGoStopsAndAJumpLeavesTheGroundAfterItsAnticipation) {
+  auto r = std::make_unique<Sim>();
+  LocomotionInput in;
+  in.stick = vec2(0.0f, 1.0f);
+  for (int k = 0; k < 120; ++k) ASSERT_TRUE(r->character.update(kDt, in, r->scratch));
+  in.stick = vec2(0.0f);
+  float stop = -1.0f;
+  for (int k = 1; k <= 120 && stop < 0.0f; ++k) {
+    ASSERT_TRUE(r->character.update(kDt, in, r->scratch));
+    if (glm::length(r->character.asked_velocity()) < 0.05f) stop = k * kDt;
+  }
+  EXPECT_GT(stop, 0.0f);
+  EXPECT_LT(stop, 0.8f);  // measured, not the demo's target
+  in.jump = true;
+  int lift = -1;
+  for (int k = 0; k < 60; ++k) {
+    ASSERT_TRUE(r->character.update(kDt, in, r->scratch));
+    if (lift < 0 && !r->mover.on_ground()) lift = k;
+  }
+  EXPECT_NEAR(lift * kDt, fixture().setup.locomotion.jump.anticipation_s, 1.5f * kDt);
+  EXPECT_TRUE(r->mover.on_ground());  // landed (4 m/s up: 0.82 s in the air)
+}
+
+TEST(Character, BadCallsAreErrors) {
+  auto r = std::make_unique<Sim>();
+  LocomotionInput in;
+  EXPECT_FALSE(r->character.update(0.0f, in, r->scratch));
+  EXPECT_FALSE(r->character.update(std::nanf(""), in, r->scratch));
+  CharacterSetup bad;
+  GroundMover m(nullptr, vec3(0.0f));
+  EXPECT_FALSE(Character::create(bad, m));
+  CharacterSetup s = fixture().setup;
+  s.locomotion.gait.run_exit = 2.0f;
+  auto e = Character::create(s, m);
+  ASSERT_FALSE(e);
+  EXPECT_NE(e.error().what.find("gait.run_exit"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace anima::character

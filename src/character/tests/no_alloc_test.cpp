@@ -1,0 +1,67 @@
+// Counts heap allocations made while a Character updates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "anima/character/character.h"
+#include "anima/offline/pack_clip.h"
+#include "anima/procedural/humanoid.h"
+#include "anima/test/count_allocations.h"
+
+namespace anima::character {
+namespace {
+
+TEST(CharacterNoAlloc, UpdateDoesNotAllocate) {
+  const Skeleton sk = procedural::make_humanoid_skeleton();
+  const auto walk = procedural::make_locomotion_cycle(procedural::Gait::kWalk).value();
+  const auto run = procedural::make_locomotion_cycle(procedural::Gait::kRun).value();
+  const PackedClip wp = offline::pack_clip(walk.clip, sk).value(), rp = offline::pack_clip(run.clip, sk).value();
+  const std::vector<ClipEvent> steps = {{0.0f, "step", ""}};
+  auto clips = graph::ClipSet::create(sk, 0).value();
+  (void)clips.add("walk", wp, steps);
+  (void)clips.add("run", rp, steps);
+  graph::GraphDesc d;
+  d.parameters = {{"speed", graph::ParameterType::kFloat, 0.0f},
+                  {"walk_rate", graph::ParameterType::kFloat, 1.0f},
+                  {"jump", graph::ParameterType::kTrigger, 0.0f}};
+  graph::MachineDesc m;
+  m.name = "m";
+  graph::StateDesc move{"move", graph::MotionKind::kBlend1D};
+  move.x_parameter = "speed";
+  move.speed_parameter = "walk_rate";
+  move.samples = {{"walk", walk.speed_mps, 0, 1}, {"run", run.speed_mps, 0, 1}};
+  graph::StateDesc jump{"jump", graph::MotionKind::kClip, "run"};
+  jump.loop = false;
+  m.states = {move, jump};
+  graph::TransitionDesc up{"*", "jump", {{"jump", graph::Compare::kTriggered, 0}}};
+  up.blend = graph::TransitionBlend::kInertialize;
+  graph::TransitionDesc down{"jump", "move", {}};
+  down.exit_phase = 1.0f;
+  m.transitions = {up, down};
+  d.machines = {m};
+  d.layers = {graph::LayerDesc{"base", "m"}};
+  const graph::Graph g = graph::compile_graph(d, clips).value();
+  CharacterSetup setup;
+  setup.graph = &g;
+  setup.walk_clip_mps = walk.speed_mps;
+  GroundMover mover(nullptr, vec3(0.0f));
+  auto character = Character::create(setup, mover).value();
+  auto scratch = graph::EvaluationScratch::for_graph(g);
+  std::size_t events = 0, changes = 0;
+  test::AllocationCount count;
+  for (int f = 0; f < 600; ++f) {
+    LocomotionInput in;
+    in.stick = vec2(std::sin(f * 0.01f), std::cos(f * 0.013f));
+    in.jump = f % 150 < 5;
+    ASSERT_TRUE(character.update(1.0f / 60.0f, in, scratch));
+    events += character.graph().events().size();
+    changes += character.graph().state_changes().size();
+  }
+  EXPECT_EQ(count.stop(), 0);
+  EXPECT_GT(events, 5u);
+  EXPECT_GE(changes, 4u);  // jumps and landings
+}
+
+}  // namespace
+}  // namespace anima::character
