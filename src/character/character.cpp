@@ -58,26 +58,27 @@ void GroundMover::move(const vec3& velocity, float jump_speed, float dt) {
 Character::Character(const CharacterSetup& setup, Mover& mover, graph::GraphInstance instance)
     : setup_(&setup), mover_(&mover), instance_(std::move(instance)) {}
 
-Result<std::array<FootLockLeg, 2>> legs_by_name(const Skeleton& sk, const char* const (&left)[3],
-                                                const char* const (&right)[3]) {
+Result<std::array<FootLockLeg, 2>> legs_by_name(const Skeleton& sk, const char* const (&left)[4],
+                                                const char* const (&right)[4]) {
   std::array<FootLockLeg, 2> legs;
   std::vector<mat4> rest(sk.joint_count());
   ANIMA_CHECK(skeleton::local_to_model(sk, sk.rest_pose(), rest));
   for (int side = 0; side < 2; ++side) {
     const char* const* names = side == 0 ? left : right;
-    int j[3];
-    for (int k = 0; k < 3; ++k) {
+    int j[4];
+    for (int k = 0; k < 4; ++k) {
       j[k] = sk.find(names[k]);
       if (j[k] < 0) return make_error(std::string("no joint '") + names[k] + "'", "character::legs_by_name");
     }
-    for (int k = 1; k < 3; ++k) {
+    for (int k = 1; k < 4; ++k) {
       int p = j[k];
       while (p >= 0 && p != j[k - 1]) p = sk.parent(static_cast<std::size_t>(p));
       if (p < 0)
         return make_error(std::string("'") + names[k - 1] + "' is not an ancestor of '" + names[k] + "'",
                           "character::legs_by_name");
     }
-    legs[static_cast<std::size_t>(side)] = FootLockLeg{j[0], j[1], j[2], rest[static_cast<std::size_t>(j[2])][3].y};
+    legs[static_cast<std::size_t>(side)] =
+        FootLockLeg{j[0], j[1], j[2], j[3], rest[static_cast<std::size_t>(j[2])][3].y, rest[static_cast<std::size_t>(j[3])][3].y};
   }
   return legs;
 }
@@ -107,7 +108,7 @@ Result<Character> Character::create(const CharacterSetup& setup, Mover& mover, f
   c.local_aos_.resize(n);
   for (const FootLockLeg& leg : setup.legs) {
     if (leg.hip < 0) continue;
-    for (int j : {leg.hip, leg.knee, leg.ankle})
+    for (int j : {leg.hip, leg.knee, leg.ankle, leg.toe < 0 ? leg.ankle : leg.toe})
       if (j < 0 || j >= static_cast<int>(n)) return make_error("a leg joint is not a joint of the skeleton", "character::Character");
   }
   ANIMA_CHECK(runtime::local_to_model_soa(g.skeleton(), c.local_, c.model_, c.transform()));

@@ -37,26 +37,53 @@ void update_below(ik::Pose& pose, int joint) {
 
 Status lock_feet(ik::Pose& pose, const std::array<FootLockLeg, 2>& legs, const ik::Ground* ground,
                  const FootLockSettings& s, std::array<FootLockState, 2>& state, const vec3& forward, float dt) {
+  using Hold = FootLockState::Hold;
   if (!s.enabled) return ok();
   for (int f = 0; f < 2; ++f) {
     const FootLockLeg& leg = legs[static_cast<std::size_t>(f)];
     FootLockState& st = state[static_cast<std::size_t>(f)];
     const mat4& ankle_m = pose.model[static_cast<std::size_t>(leg.ankle)];
-    const vec3 animated = vec3(ankle_m[3]);
-    const float above = animated.y - ground_under(ground, animated) - leg.planted_height;
-    const float drift = std::hypot(animated.x - st.target.x, animated.z - st.target.z);
-    if (st.locked && (!(above <= s.release_height) || drift > s.max_drift)) st.locked = false;  // lifted, or too far
-    if (!st.locked && above <= s.engage_height && st.weight <= 0.0f) {
-      st.locked = true;
-      st.target = animated;
+    const vec3 ankle = vec3(ankle_m[3]);
+    const vec3 toe = leg.toe >= 0 ? vec3(pose.model[static_cast<std::size_t>(leg.toe)][3]) : ankle;
+    const vec3 foot = toe - ankle;  // the animated foot, ankle to toe (rigid: its orientation is kept)
+    // Which points of the animated foot are down (a held point stays down up to release_height).
+    const float ankle_above = ankle.y - ground_under(ground, ankle) - leg.planted_height;
+    const float toe_above = leg.toe >= 0 ? toe.y - ground_under(ground, toe) - leg.toe_planted_height : 1e9f;
+    const bool heel_down = ankle_above <= (st.hold == Hold::kHeel ? s.release_height : s.engage_height);
+    const bool toe_down = toe_above <= (st.hold == Hold::kToe ? s.release_height : s.engage_height);
+    switch (st.hold) {
+      case Hold::kFree:
+        if (st.weight > 0.0f) break;  // still blending back: land anew once free
+        if (heel_down) {
+          st.hold = Hold::kHeel;
+          st.heel = ankle;
+        } else if (toe_down) {
+          st.hold = Hold::kToe;
+          st.toe = toe;
+        }
+        break;
+      case Hold::kHeel:
+        if (!heel_down) {
+          // The heel lifts: hold the toe where the held foot has it now.
+          st.hold = toe_down && leg.toe >= 0 ? Hold::kToe : Hold::kFree;
+          st.toe = st.heel + foot;
+        }
+        break;
+      case Hold::kToe:
+        if (!toe_down) st.hold = Hold::kFree;
+        break;
     }
-    if (st.locked) {
+    // Too far from the animation: let go.
+    if (st.hold == Hold::kHeel && std::hypot(ankle.x - st.heel.x, ankle.z - st.heel.z) > s.max_drift) st.hold = Hold::kFree;
+    if (st.hold == Hold::kToe && std::hypot(toe.x - st.toe.x, toe.z - st.toe.z) > s.max_drift) st.hold = Hold::kFree;
+    if (st.hold == Hold::kHeel) st.target = st.heel;
+    if (st.hold == Hold::kToe) st.target = st.toe - foot;
+    if (st.hold != Hold::kFree)
       st.weight = 1.0f;
-    } else if (st.weight > 0.0f) {
+    else if (st.weight > 0.0f)
       st.weight = s.release_s > 0.0f ? std::max(0.0f, st.weight - dt / s.release_s) : 0.0f;
-    }
     if (!(st.weight > 0.0f)) continue;
-    // Hold it: the leg's IK to the lock (the knee toward the facing), the foot's animated
+    // Hold it: the leg's IK to the target (the knee toward the facing), the foot's animated
     // orientation kept.
     const quat foot_world = rotation_of(ankle_m);
     ik::TwoBoneRequest r;

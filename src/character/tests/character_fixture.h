@@ -60,7 +60,9 @@ inline const Fixture& fixture() {
     s->setup.walk_clip_mps = s->walk.speed_mps;
     s->setup.locomotion.gait.run_mps = s->run.speed_mps;
     s->setup.locomotion.gait.walk_max_mps = s->walk.speed_mps;
-    s->setup.legs = legs_by_name(s->skeleton, {"upper_leg_l", "lower_leg_l", "foot_l"}, {"upper_leg_r", "lower_leg_r", "foot_r"}).value();
+    s->setup.legs = legs_by_name(s->skeleton, {"upper_leg_l", "lower_leg_l", "foot_l", "toe_l"},
+                                 {"upper_leg_r", "lower_leg_r", "foot_r", "toe_r"})
+                        .value();
     const char* names[] = {"foot_l", "toe_l", "foot_r", "toe_r"};
     std::vector<mat4> model(s->skeleton.joint_count());
     (void)skeleton::local_to_model(s->skeleton, s->skeleton.rest_pose(), model);

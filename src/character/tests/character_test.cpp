@@ -5,7 +5,6 @@
 #include <atomic>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <memory>
 
 #include "anima/character/character.h"
@@ -54,7 +53,7 @@ TEST(Character, FullStickReachesTheRunAndTheCapsuleCarriesTheRoot) {
 
 // The worst planted-foot drift over 4 s at a stick (after the start), from the world matrices;
 // `push` scales the velocity asked of the mover (1: as the animation asks).
-float foot_slide(float stick, float push, std::size_t* contacts, bool lock = false) {
+float foot_slide(float stick, float push, std::size_t* contacts, bool lock) {
   const Fixture& f = fixture();
   CharacterSetup setup = f.setup;
   setup.foot_lock.enabled = lock;
@@ -86,19 +85,24 @@ float foot_slide(float stick, float push, std::size_t* contacts, bool lock = fal
 TEST(Character, PlantedFeetDoNotSlideAtAnySpeed) {
   for (float stick : {0.45f, 0.7f, 1.0f}) {  // slow walk (played slower), walk, run
     std::size_t contacts = 0;
-    const float slide = foot_slide(stick, 1.0f, &contacts);
+    const float slide = foot_slide(stick, 1.0f, &contacts, false);
+    std::size_t locked_contacts = 0;
+    const float locked = foot_slide(stick, 1.0f, &locked_contacts, true);
     EXPECT_GT(contacts, 8u) << stick;
-    // Measured 0.79, 0.99 and 0.40 cm (2026-12-22); the target is 1.5.
-    EXPECT_LT(slide, 0.013f) << "stick " << stick << ": " << slide * 100 << " cm";
+    EXPECT_GT(locked_contacts, 4u) << stick;  // a held foot makes one contact of heel and toe
+    // Measured (2026-12-22) without foot locking 0.85, 0.92, 0.51 cm; with it 0.33, 0.40, 0.84.
+    // The target is 1.5.
+    EXPECT_LT(slide, 0.012f) << "stick " << stick << ": " << slide * 100 << " cm";
+    EXPECT_LT(locked, 0.011f) << "stick " << stick << ": " << locked * 100 << " cm, locked";
   }
   // The meter sees sliding: a capsule pushed 10% faster than the animation drags the feet.
   std::size_t contacts = 0;
-  const float dragged = foot_slide(0.7f, 1.1f, &contacts);
+  const float dragged = foot_slide(0.7f, 1.1f, &contacts, false);
   EXPECT_GT(dragged, 0.03f);
-  // Foot locking holds them (measured 1.34 cm) where the mover and the animation disagree.
   const float locked = foot_slide(0.7f, 1.1f, &contacts, true);
-  EXPECT_LT(locked, 0.016f);
-  EXPECT_LT(locked, 0.5f * dragged);
+  // Foot locking holds them where the mover and the animation disagree (measured 8.3 cm free,
+  // 0.0 locked).
+  EXPECT_LT(locked, 0.005f);
 }
 
 TEST(Character, TurnsStayWithinTheLimitAndFollowTheStick) {

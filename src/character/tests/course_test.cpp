@@ -40,14 +40,14 @@ TEST(Course, TheDefaultCourseMeetsItsTimingTargets) {
               "gap %.4f cm, %d frames, %d contacts\n",
               m->foot_slide_max_cm, m->foot_slide_steady_max_cm, m->time_to_90pct_run_s, m->stop_time_s, m->max_turn_rate_dps,
               m->response_latency_ms, m->capsule_pose_gap_cm, m->frames, m->contacts);
-  // Not met yet (issue 19's 1.5 cm): measured 74.9 cm over the course, 30.8 cm without
-  // transitions. Walking and running keep their feet (Character.PlantedFeetDoNotSlideAtAnySpeed:
-  // under 1 cm), but a planted foot slides where the walk blends into the run (their strides
-  // differ at one phase: 31 cm at t = 8.7 s) and where the run blends into idle (the stop).
-  // Stop clips and foot locking that follows the toe are the fix. Guarded here against getting
-  // worse.
-  EXPECT_LE(m->foot_slide_steady_max_cm, 32.0f);
-  EXPECT_LE(m->foot_slide_max_cm, 78.0f);
+  // Not met yet (issue 19's 1.5 cm): measured 47.9 cm over the course, 19.8 cm without
+  // transitions (with foot locking; 74.9 and 30.8 without). Walking and running keep their feet
+  // (Character.PlantedFeetDoNotSlideAtAnySpeed: under 1 cm), but starting from the idle's feet
+  // and stopping into them drags a planted foot from where the cycle has it to where the idle
+  // has it, further than foot locking holds (45 cm). Start and stop clips are the fix. Guarded
+  // here against getting worse.
+  EXPECT_LE(m->foot_slide_steady_max_cm, 21.0f);
+  EXPECT_LE(m->foot_slide_max_cm, 50.0f);
   EXPECT_GT(m->time_to_90pct_run_s, 0.0f);
   EXPECT_LE(m->time_to_90pct_run_s, 0.35f);
   EXPECT_GT(m->stop_time_s, 0.0f);

@@ -75,10 +75,10 @@ struct CharacterSetup {
   const ik::Ground* ground = nullptr;
 };
 
-// The legs of a skeleton by joint names (hip, knee, ankle of the left then the right leg), with
-// their planted heights from the rest pose. Errors: a missing joint, not a chain.
-Result<std::array<FootLockLeg, 2>> legs_by_name(const Skeleton& skeleton, const char* const (&left)[3],
-                                                const char* const (&right)[3]);
+// The legs of a skeleton by joint names (hip, knee, ankle, toe of the left then the right leg),
+// with their planted heights from the rest pose. Errors: a missing joint, not a chain.
+Result<std::array<FootLockLeg, 2>> legs_by_name(const Skeleton& skeleton, const char* const (&left)[4],
+                                                const char* const (&right)[4]);
 
 class Character {
  public:

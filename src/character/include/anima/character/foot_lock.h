@@ -1,9 +1,11 @@
 #pragma once
 // Foot locking: a foot the animation puts down stays where it landed in the world while it is
-// down, held there by two-bone IK on its leg, whatever the body does above it (a stop blending to
-// idle, a turn, the capsule pushed by the world). It lets go when the animation lifts the foot,
-// or when holding it would stretch the leg too far from its animation, blending back to the
-// animation over `release_s`. The foot keeps its animated orientation.
+// down, held there by two-bone IK on its leg, whatever the body does above it (a blend between
+// strides, a stop blending to idle, a turn, the capsule pushed by the world). A rolling foot is
+// held at the point that is down: the heel (the ankle) from touch-down, then the toe once the
+// animation lifts the heel, so the toe stays put through the roll. It lets go when the animation
+// lifts the toe too, or when holding it would take the foot too far from its animation,
+// blending back to the animation over `release_s`. The foot keeps its animated orientation.
 
 #include <array>
 
@@ -15,26 +17,26 @@
 namespace anima::character {
 
 struct FootLockLeg {
-  int hip = -1, knee = -1, ankle = -1;
-  float planted_height = 0.0f;  // the ankle above the ground when the foot is flat (rest pose)
+  int hip = -1, knee = -1, ankle = -1, toe = -1;
+  float planted_height = 0.0f;      // the ankle above the ground when the foot is flat (rest pose)
+  float toe_planted_height = 0.0f;  // the toe (ball) joint's
 };
 
-// Off by default: on the procedural walk it holds a heel-struck ankle while the animation's toe
-// rolls on, and the release blend then moves the planted toe (about 2 cm against 1 cm without
-// it); it helps where the mover and the animation disagree (a capsule pushed 10% faster drags the
-// feet 1.3 cm with it, over 3 cm without). Tracking the toe's contact too is the next step.
 struct FootLockSettings {
-  bool enabled = false;
-  float engage_height = 0.01f;   // the animated ankle within this of its planted height locks
-  float release_height = 0.03f;  // ... and above this lets go
-  float max_drift = 0.3f;        // lets go when the animation is this far (horizontally) away
+  bool enabled = true;
+  float engage_height = 0.01f;   // a point of the animated foot within this of its planted height is down
+  float release_height = 0.015f;  // ... and above this it is up again (soon: a held toe the animation
+                                  // lifts would stretch the leg)
+  float max_drift = 0.45f;       // lets go when the animation is this far (horizontally) away
   float release_s = 0.15f;       // blend back to the animation
 };
 
 struct FootLockState {
-  bool locked = false;
-  vec3 target{0.0f};
-  float weight = 0.0f;  // 1 while locked, falling to 0 over release_s after
+  enum class Hold : unsigned char { kFree, kHeel, kToe };
+  Hold hold = Hold::kFree;
+  vec3 heel{0.0f}, toe{0.0f};  // where the held point is
+  vec3 target{0.0f};           // the ankle's target (kept while the release blends)
+  float weight = 0.0f;         // 1 while held, falling to 0 over release_s after
 };
 
 // One frame on a world-space pose (pose.model == local_to_model(local, pose.root)). `forward`:
