@@ -277,26 +277,11 @@ Key pose_at(const GaitSetup& g, float phase, float hips_y) {
   return key;
 }
 
-}  // namespace
-
-Result<LocomotionCycle> make_locomotion_cycle(Gait gait, const HumanoidOptions& options) {
-  ANIMA_CHECK(validate(options));
-  const Rig rig = make_rig(options.height_m);
-  GaitSetup g;
-  g.p = gait == Gait::kWalk ? walk_params() : run_params();
-  g.rig = &rig;
-  // Dynamic similarity (equal Froude number): time scales with sqrt(size), lengths with size.
-  const float time_scale = std::sqrt(rig.scale);
-  g.speed = g.p.speed_mps * time_scale;
-  g.cycle = g.p.cycle_s * time_scale;
-  g.stride = g.speed * g.cycle;
-  g.plant_offset = best_plant_offset(g);
-
-  const int n = std::max(8, static_cast<int>(std::lround(g.cycle * g.p.keys_per_s)));
+// Pelvis height per key of a cycle of n keys: the designed bob, lowered where a leg could not
+// reach its foot. Lowering uses a cyclic min filter followed by a box filter of the same width,
+// which stays at or below the reachable height everywhere while removing the kinks of a plain min.
+std::vector<float> cycle_hips_heights(const GaitSetup& g, int n) {
   const auto nu = static_cast<std::size_t>(n);
-  // Pelvis height per key: the designed bob, lowered where a leg could not reach its foot.
-  // Lowering uses a cyclic min filter followed by a box filter of the same width, which stays
-  // at or below the reachable height everywhere while removing the kinks of a plain min.
   std::vector<float> reach(nu), eroded(nu), hips_y(nu);
   for (std::size_t i = 0; i < nu; ++i) {
     const float phase = static_cast<float>(i) / static_cast<float>(n);
@@ -314,42 +299,204 @@ Result<LocomotionCycle> make_locomotion_cycle(Gait gait, const HumanoidOptions& 
     for (int k = -w; k <= w; ++k) sum += eroded[wrap(i + k)];
     hips_y[static_cast<std::size_t>(i)] = sum / static_cast<float>(2 * w + 1);
   }
+  return hips_y;
+}
+
+GaitSetup gait_setup(Gait gait, const Rig& rig) {
+  GaitSetup g;
+  g.p = gait == Gait::kWalk ? walk_params() : run_params();
+  g.rig = &rig;
+  // Dynamic similarity (equal Froude number): time scales with sqrt(size), lengths with size.
+  const float time_scale = std::sqrt(rig.scale);
+  g.speed = g.p.speed_mps * time_scale;
+  g.cycle = g.p.cycle_s * time_scale;
+  g.stride = g.speed * g.cycle;
+  g.plant_offset = best_plant_offset(g);
+  return g;
+}
+
+// Appends a key (global rotations, root and hips translations) to a clip at `time`.
+void append_key(Clip& clip, const Key& key, float time) {
+  for (std::size_t j = 0; j < kJointCount; ++j) {
+    const int parent = kJointParents[j];
+    quat local = parent < 0 ? key.global[j] : glm::inverse(key.global[static_cast<std::size_t>(parent)]) * key.global[j];
+    local = glm::normalize(local);
+    auto& values = clip.joints[j].rotation.values;
+    if (!values.empty() && glm::dot(values.back(), local) < 0.0f) local = -local;  // keep the hemisphere
+    clip.joints[j].rotation.times.push_back(time);
+    values.push_back(local);
+  }
+  for (auto [joint, value] : {std::pair{kRoot, key.root}, std::pair{kHips, key.hips}}) {
+    auto& track = clip.joints[static_cast<std::size_t>(joint)].translation;
+    track.times.push_back(time);
+    track.values.push_back(value);
+  }
+}
+
+// A foot of a start or stop key: the ankle in world space (the clip's frame at its first key),
+// its pitch, how far the toe follows, whether it bears weight.
+struct StepFoot {
+  vec3 ankle;
+  float pitch = 0.0f, toe_follow = 1.0f;
+  bool stance = true;
+};
+
+// A key between the rest pose (w = 0) and a cycle key (w = 1, root-relative): the upper body and
+// pelvis blended, the legs fitted to the feet by IK, the pelvis lowered where a stance leg could
+// not reach.
+Key step_key(const GaitSetup& g, const Key& cycle, float w, const vec3& root, const std::array<StepFoot, 2>& feet) {
+  const Rig& rig = *g.rig;
+  Key key;
+  for (std::size_t j = 0; j < kJointCount; ++j) key.global[j] = glm::slerp(quat(1, 0, 0, 0), cycle.global[j], w);
+  key.root = root;
+  Pelvis pel;
+  pel.rotation = key.global[kHips];
+  pel.position = glm::mix(at(rig, kHips), cycle.hips, w);
+  std::array<FootTarget, 2> targets;
+  for (std::size_t k = 0; k < 2; ++k) {
+    targets[k].ankle = feet[k].ankle - root;
+    targets[k].stance = feet[k].stance;
+  }
+  // Lowered where a stance leg could not reach, fading out toward the cycle's own key (whose
+  // height already is the cycle's reachable one), so that the ends meet the cycle exactly.
+  const float designed = pel.position.y;
+  pel.position.y = glm::mix(std::min(designed, reachable_hips_y(g, pel, targets)), designed, w);
+  key.hips = pel.position;
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Limb& l = kLimbs[k];
+    const vec3 hip = pel.position + pel.rotation * (at(rig, l.upper_leg) - at(rig, kHips));
+    const LegRotations leg = solve_leg(hip, targets[k].ankle, pel.rotation * vec3(0, 0, 1), rig.thigh_m, rig.shin_m);
+    key.global[static_cast<std::size_t>(l.upper_leg)] = leg.thigh;
+    key.global[static_cast<std::size_t>(l.lower_leg)] = leg.shin;
+    const quat foot = pitch(feet[k].pitch);
+    key.global[static_cast<std::size_t>(l.foot)] = foot;
+    key.global[static_cast<std::size_t>(l.toe)] = glm::slerp(quat(1, 0, 0, 0), foot, feet[k].toe_follow);
+  }
+  return key;
+}
+
+Clip new_clip(const char* name, float duration) {
+  Clip clip;
+  clip.name = name;
+  clip.duration_s = duration;
+  clip.joints.resize(kJointCount);
+  for (JointTrack& t : clip.joints) t.rotation.interpolation = Interpolation::kLinear;
+  return clip;
+}
+
+}  // namespace
+
+Result<LocomotionCycle> make_locomotion_cycle(Gait gait, const HumanoidOptions& options) {
+  ANIMA_CHECK(validate(options));
+  const Rig rig = make_rig(options.height_m);
+  const GaitSetup g = gait_setup(gait, rig);
+
+  const int n = std::max(8, static_cast<int>(std::lround(g.cycle * g.p.keys_per_s)));
+  const auto nu = static_cast<std::size_t>(n);
+  const std::vector<float> hips_y = cycle_hips_heights(g, n);
 
   LocomotionCycle out;
   out.speed_mps = g.speed;
   out.stride_m = g.stride;
   out.stance_fraction = g.p.stance;
+  out.clip = new_clip(g.p.name, g.cycle);
   Clip& clip = out.clip;
-  clip.name = g.p.name;
-  clip.duration_s = g.cycle;
-  clip.joints.resize(kJointCount);
-  for (JointTrack& t : clip.joints) {
-    t.rotation.interpolation = Interpolation::kLinear;
-    t.rotation.times.reserve(nu + 1);
-    t.rotation.values.reserve(nu + 1);
-  }
   for (std::size_t i = 0; i <= nu; ++i) {
     const float phase = static_cast<float>(i) / static_cast<float>(n);
     const float time = i == nu ? g.cycle : g.cycle * phase;
-    const Key key = pose_at(g, phase, hips_y[i % nu]);
-    for (std::size_t j = 0; j < kJointCount; ++j) {
-      const int parent = kJointParents[j];
-      quat local = parent < 0 ? key.global[j] : glm::inverse(key.global[static_cast<std::size_t>(parent)]) * key.global[j];
-      local = glm::normalize(local);
-      auto& values = clip.joints[j].rotation.values;
-      if (!values.empty() && glm::dot(values.back(), local) < 0.0f) local = -local;  // keep the hemisphere
-      clip.joints[j].rotation.times.push_back(time);
-      values.push_back(local);
-    }
-    for (auto [joint, value] : {std::pair{kRoot, key.root}, std::pair{kHips, key.hips}}) {
-      auto& track = clip.joints[static_cast<std::size_t>(joint)].translation;
-      track.times.push_back(time);
-      track.values.push_back(value);
-    }
+    append_key(clip, pose_at(g, phase, hips_y[i % nu]), time);
   }
   // The root's last key is exactly one stride ahead of its first.
   clip.joints[kRoot].translation.values.back() = clip.joints[kRoot].translation.values.front() + vec3(0, 0, g.stride);
   return out;
+}
+
+Result<Clip> make_locomotion_start(const HumanoidOptions& options) {
+  ANIMA_CHECK(validate(options));
+  const Rig rig = make_rig(options.height_m);
+  const GaitSetup g = gait_setup(Gait::kWalk, rig);
+  const GaitParams& p = g.p;
+  const int n = std::max(8, static_cast<int>(std::lround(g.cycle * p.keys_per_s)));
+  // The cycle at phase 0 (left touchdown), root-relative.
+  Key end = pose_at(g, 0.0f, cycle_hips_heights(g, n)[0]);
+  const auto cyc = feet_at(g, 0.0f);
+  const Limb& L = kLimbs[0];
+  const Limb& R = kLimbs[1];
+  // The right foot stays planted on its ball, where it stands at rest, rolling up to its pitch
+  // in the cycle; the root travels so that the cycle has the ball there at the end.
+  const vec3 ball_rest_r = at(rig, R.toe), ankle_rest_r = at(rig, R.foot);
+  const float pitch_r = cyc[1].pitch;
+  const vec3 ball_end_rel = cyc[1].ankle + pitch(pitch_r) * (ball_rest_r - ankle_rest_r);
+  const vec3 root_end(ball_rest_r.x - ball_end_rel.x, 0.0f, ball_rest_r.z - ball_end_rel.z);
+  // Uniform acceleration from rest to the cycle's speed: the root covers root_end.z in 2 z / v.
+  const float duration = std::clamp(2.0f * root_end.z / g.speed, 0.3f, 1.2f);
+  Clip clip = new_clip("walk_start", duration);
+  const int keys = std::max(8, static_cast<int>(std::lround(duration * p.keys_per_s)));
+  const vec3 left_from = at(rig, L.foot), left_to = cyc[0].ankle + root_end;
+  for (int i = 0; i <= keys; ++i) {
+    const float u = static_cast<float>(i) / static_cast<float>(keys);
+    const float e = smooth(u);
+    const vec3 root(root_end.x * u * u, 0.0f, root_end.z * u * u);
+    std::array<StepFoot, 2> feet;
+    // Left: lifted from rest and put down where the cycle lands it, heel first.
+    feet[0].ankle = glm::mix(left_from, left_to, e) + vec3(0.0f, p.lift_m * rig.scale * std::sin(kPi * u), 0.0f);
+    feet[0].pitch = glm::mix(0.0f, cyc[0].pitch, e);
+    feet[0].toe_follow = 1.0f;
+    feet[0].stance = u <= 0.0f || u >= 1.0f;
+    // Right: on its ball, the heel rising.
+    feet[1].pitch = pitch_r * e;
+    feet[1].ankle = ball_rest_r - pitch(feet[1].pitch) * (ball_rest_r - ankle_rest_r);
+    feet[1].toe_follow = 0.0f;
+    append_key(clip, step_key(g, end, e, root, feet), duration * u);
+  }
+  return clip;
+}
+
+Result<Clip> make_locomotion_stop(const HumanoidOptions& options) {
+  ANIMA_CHECK(validate(options));
+  const Rig rig = make_rig(options.height_m);
+  const GaitSetup g = gait_setup(Gait::kWalk, rig);
+  const GaitParams& p = g.p;
+  const int n = std::max(8, static_cast<int>(std::lround(g.cycle * p.keys_per_s)));
+  // The cycle at phase 0.5 (right touchdown), root-relative (its root back at 0).
+  // The pelvis height at phase 0.5, between the cycle's keys as the clip plays it.
+  const std::vector<float> hips_y = cycle_hips_heights(g, n);
+  const float at_half = 0.5f * static_cast<float>(n);
+  const auto k0 = static_cast<std::size_t>(std::floor(at_half));
+  const float f = at_half - static_cast<float>(k0);
+  Key start = pose_at(g, 0.5f, hips_y[k0 % hips_y.size()] * (1.0f - f) + hips_y[(k0 + 1) % hips_y.size()] * f);
+  start.root = vec3(0.0f);
+  const auto cyc = feet_at(g, 0.5f);
+  const Limb& L = kLimbs[0];
+  const Limb& R = kLimbs[1];
+  // The right foot lands on its heel and stays there, rolling flat; the root travels on until
+  // the rest pose has that heel under it.
+  const vec3 heel = rig.heel_offset;
+  const vec3 heel_w = cyc[1].ankle + pitch(cyc[1].pitch) * heel;
+  const vec3 heel_rest_r = at(rig, R.foot) + heel;
+  const vec3 root_end(heel_w.x - heel_rest_r.x, 0.0f, heel_w.z - heel_rest_r.z);
+  // Uniform deceleration from the cycle's speed to rest.
+  const float duration = std::clamp(2.0f * root_end.z / g.speed, 0.3f, 1.2f);
+  Clip clip = new_clip("walk_stop", duration);
+  const int keys = std::max(8, static_cast<int>(std::lround(duration * p.keys_per_s)));
+  const float flat_s = p.heel_strike_end * g.cycle;  // the heel pivot's time in the cycle
+  const vec3 left_from = cyc[0].ankle, left_to = at(rig, L.foot) + root_end;
+  for (int i = 0; i <= keys; ++i) {
+    const float u = static_cast<float>(i) / static_cast<float>(keys);
+    const float e = smooth(u);
+    const vec3 root(root_end.x * (2.0f * u - u * u), 0.0f, root_end.z * (2.0f * u - u * u));
+    std::array<StepFoot, 2> feet;
+    // Right: pivots about its heel until flat.
+    feet[1].pitch = cyc[1].pitch * (1.0f - smooth(duration * u / flat_s));
+    feet[1].ankle = heel_w - pitch(feet[1].pitch) * heel;
+    // Left: leaves from its toe roll and comes down beside the right, flat.
+    feet[0].ankle = glm::mix(left_from, left_to, e) + vec3(0.0f, p.lift_m * rig.scale * std::sin(kPi * u), 0.0f);
+    feet[0].pitch = glm::mix(cyc[0].pitch, 0.0f, e);
+    feet[0].toe_follow = e;
+    feet[0].stance = u <= 0.0f || u >= 1.0f;
+    append_key(clip, step_key(g, start, 1.0f - e, root, feet), duration * u);
+  }
+  return clip;
 }
 
 }  // namespace anima::procedural

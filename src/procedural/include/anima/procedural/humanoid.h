@@ -49,6 +49,17 @@ struct LocomotionCycle {
 // so the stance foot stays put in world space (given the root motion).
 Result<LocomotionCycle> make_locomotion_cycle(Gait gait, const HumanoidOptions& options = {});
 
+// Starting and stopping the walk. Both stand in the rest pose with the legs fitted by the gait's
+// IK (knees a hair short of straight, the pelvis 1-4 cm lower: a standing clip should hold the
+// start's first frame). walk_start: from standing, one step of the left
+// foot into the walk cycle's pose at phase 0 (left touchdown), the root accelerating uniformly
+// to the walk's speed; the right foot stays planted on its ball throughout (its heel rising as in
+// the cycle). walk_stop: from the walk's pose at phase 0.5 (right touchdown), the right heel
+// planted and rolling flat, the left foot stepping up beside it, the root decelerating
+// uniformly to rest in the rest pose. Root motion along +z; keys as the cycle's.
+Result<Clip> make_locomotion_start(const HumanoidOptions& options = {});
+Result<Clip> make_locomotion_stop(const HumanoidOptions& options = {});
+
 // Getting up off the ground, for ragdoll recovery: a clip from lying flat (its first frame) to
 // the rest pose standing (its last frame, the root moved a little along z: where the feet ended
 // up). From the front: lying face down with the head toward +z; pushes up onto all fours,
