@@ -212,7 +212,8 @@ def render(out_dir, target):
         if note:
             lines += [note, ""]
         lines += [family_table(benches, pattern, counters)]
-    lines += graph_overhead(benches)
+        if pattern.startswith("^BM_character_"):
+            lines += graph_overhead(benches)
     # Loading.
     lb, _ = medians(os.path.join(out_dir, "bench_runtime.json"))
     lines += ["## Runtime jobs and loading (bench_runtime)", "", family_table(lb, r".", [])]
