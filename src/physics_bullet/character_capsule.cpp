@@ -71,6 +71,14 @@ bool CharacterCapsule::walkable_at(const Hit& hit, const vec3& heading, float ma
   return ray && walkable(ray->normal);
 }
 
+Status CharacterCapsule::jump(float up_speed) {
+  if (!std::isfinite(up_speed) || !(up_speed > 0.0f)) return make_error("character capsule: jump needs a finite speed > 0");
+  if (!on_ground_) return make_error("character capsule: jump needs the capsule on the ground");
+  on_ground_ = false;
+  fall_speed_ = up_speed;  // the vertical speed (up positive): the fall below starts from it
+  return ok();
+}
+
 Status CharacterCapsule::move(const vec3& velocity, float dt) {
   if (!(dt > 0.0f) || !std::isfinite(dt)) return make_error("character capsule: move needs a finite dt > 0");
   if (!finite(velocity)) return make_error("character capsule: move needs a finite velocity");

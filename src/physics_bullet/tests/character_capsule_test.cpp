@@ -122,6 +122,30 @@ TEST(CharacterCapsule, SlidesAlongWallsFallsAndLands) {
 
 // The capsule is no body of the world: creating one adds nothing, rays pass through it, and bad
 // moves are errors that leave it where it was.
+TEST(CharacterCapsule, JumpsAsHighAndAsLongAsBallisticsSay) {
+  World w = level();
+  auto c = CharacterCapsule::create(w, vec3(0.0f));
+  ASSERT_TRUE(c.has_value());
+  ASSERT_TRUE(c->move(vec3(0.0f), 1.0f / 60.0f).has_value());  // settle on the ground
+  ASSERT_TRUE(c->on_ground());
+  const float v = 4.0f, g = -w.settings().gravity.y;
+  ASSERT_TRUE(c->jump(v).has_value());
+  EXPECT_FALSE(c->jump(v).has_value());  // not twice
+  float top = 0.0f;
+  int frames = 0;
+  do {
+    ASSERT_TRUE(c->move(vec3(1.0f, 0.0f, 0.0f), 1.0f / 60.0f).has_value());
+    top = std::max(top, c->feet().y);
+    ++frames;
+  } while (!c->on_ground() && frames < 300);
+  // Gravity integrates by steps (speed first, then position): the apex is v^2 / 2g less half a
+  // step of rise, v dt / 2 (0.815 - 0.033 m).
+  EXPECT_NEAR(top, v * v / (2.0f * g) - 0.5f * v / 60.0f, 0.01f);
+  EXPECT_NEAR(frames / 60.0f, 2.0f * v / g, 2.0f / 60.0f);  // 0.82 s
+  EXPECT_NEAR(c->feet().y, 0.0f, 0.01f);
+  EXPECT_FALSE(c->jump(std::nanf("")).has_value());
+}
+
 TEST(CharacterCapsule, AddsNoBodyAndRefusesBadMoves) {
   World w = level();
   auto c = CharacterCapsule::create(w, vec3(0.0f));

@@ -29,6 +29,9 @@ class CharacterCapsule {
   // vertical part is ignored: gravity, slopes and steps decide the height). Fails, not moving,
   // for bad values.
   Status move(const vec3& velocity, float dt);
+  // Leaves the ground at up_speed m/s (finite, > 0); the next moves carry it up and gravity
+  // brings it down. Fails, changing nothing, when it is not on the ground.
+  Status jump(float up_speed);
 
   vec3 feet() const { return center_ - vec3(0.0f, half_height_ + settings_.radius, 0.0f); }
   bool on_ground() const { return on_ground_; }
