@@ -44,7 +44,7 @@ TEST(Character, FullStickReachesTheRunAndTheCapsuleCarriesTheRoot) {
   EXPECT_EQ(r->character.locomotion().gait, Gait::kRun);
   EXPECT_NEAR(glm::length(r->character.asked_velocity()), f.run.speed_mps, 0.05f * f.run.speed_mps);
   EXPECT_GT(t90, 0.0f);
-  EXPECT_LT(t90, 0.6f);  // the stick's rise and the blend (measured, not a target)
+  EXPECT_LT(t90, 0.36f);  // measured 0.333 s (the stick's rise, the acceleration limit, the blend)
   EXPECT_LT(gap, 1e-4f);
   // It went forward (+z): three seconds, mostly at a run.
   EXPECT_GT(r->character.position().z, 7.0f);
@@ -137,7 +137,7 @@ TEST(Character, LettingGoStopsAndAJumpLeavesTheGroundAfterItsAnticipation) {
     if (glm::length(r->character.asked_velocity()) < 0.05f) stop = k * kDt;
   }
   EXPECT_GT(stop, 0.0f);
-  EXPECT_LT(stop, 0.8f);  // measured, not the demo's target
+  EXPECT_LT(stop, 0.33f);  // measured 0.300 s
   in.jump = true;
   int lift = -1;
   for (int k = 0; k < 60; ++k) {
