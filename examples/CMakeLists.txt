@@ -6,7 +6,7 @@ if(NOT TARGET anima::runtime)  # on their own: find the installed package
   project(anima_examples LANGUAGES CXX)
   set(CMAKE_CXX_STANDARD 20)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
-  find_package(anima CONFIG REQUIRED COMPONENTS runtime mixer graph character format offline procedural ik)
+  find_package(anima CONFIG REQUIRED COMPONENTS runtime mixer graph character character_procedural format offline procedural ik)
   set(anima_examples_standalone ON)
 else()
   set(anima_WITH_BULLET ${ANIMA_WITH_BULLET})
@@ -30,7 +30,7 @@ add_executable(anima_example_animation_graph animation_graph.cpp)
 target_link_libraries(anima_example_animation_graph PRIVATE anima::graph anima::offline anima::procedural)
 # A character driven by a stick over the built-in course, with what a player would notice.
 add_executable(anima_example_character_locomotion character_locomotion.cpp)
-target_link_libraries(anima_example_character_locomotion PRIVATE anima::character anima::offline anima::procedural)
+target_link_libraries(anima_example_character_locomotion PRIVATE anima::character anima::character_procedural)
 set(anima_examples anima_example_play_anima anima_example_make_sample_anima anima_example_blend_layers
     anima_example_ik_feet_look_at anima_example_animation_graph anima_example_character_locomotion)
 if(anima_WITH_BULLET)  # a ragdoll on Bullet

@@ -6,62 +6,20 @@
 #include <vector>
 
 #include "anima/character/course.h"
-#include "anima/offline/pack_clip.h"
-#include "anima/procedural/humanoid.h"
+#include "anima/character_procedural/procedural_character.h"
 
 using namespace anima;
 
 int main() {
-  // Offline, once per character type: the clips and the graph.
-  const Skeleton skeleton = procedural::make_humanoid_skeleton();
-  const auto walk = procedural::make_locomotion_cycle(procedural::Gait::kWalk).value();
-  const auto run = procedural::make_locomotion_cycle(procedural::Gait::kRun).value();
-  Clip stand;  // standing still: the rest pose (joints with no keys hold it)
-  stand.name = "idle";
-  stand.duration_s = 2.0f;
-  stand.joints.resize(skeleton.joint_count());
-  const PackedClip stand_p = offline::pack_clip(stand, skeleton).value();
-  const PackedClip walk_p = offline::pack_clip(walk.clip, skeleton).value();
-  const PackedClip run_p = offline::pack_clip(run.clip, skeleton).value();
-  auto clips = graph::ClipSet::create(skeleton, 0).value();
-  (void)clips.add("idle", stand_p);
-  (void)clips.add("walk", walk_p);
-  (void)clips.add("run", run_p);
-
-  graph::GraphDesc d;
-  d.parameters = {{"speed", graph::ParameterType::kFloat, 0.0f}, {"walk_rate", graph::ParameterType::kFloat, 1.0f}};
-  graph::MachineDesc m;
-  m.name = "locomotion";
-  graph::StateDesc idle{"idle", graph::MotionKind::kClip, "idle"};
-  graph::StateDesc move{"move", graph::MotionKind::kBlend1D};
-  move.x_parameter = "speed";       // walk at its speed, run at its speed, blended between
-  move.speed_parameter = "walk_rate";  // slower walks play slower
-  move.samples = {{"walk", walk.speed_mps, 0.0f, 1.0f}, {"run", run.speed_mps, 0.0f, 1.0f}};
-  m.states = {idle, move};
-  graph::TransitionDesc go{"idle", "move", {{"speed", graph::Compare::kGreater, 0.05f}}};
-  go.duration_s = 0.2f;
-  graph::TransitionDesc stop{"move", "idle", {{"speed", graph::Compare::kLess, 0.05f}}};
-  stop.duration_s = 0.25f;
-  m.transitions = {go, stop};
-  d.machines = {m};
-  d.layers = {graph::LayerDesc{"base", "locomotion"}};
-  auto g = graph::compile_graph(d, clips);
-  if (!g) return std::fprintf(stderr, "anima: %s\n", g.error().message().c_str()), 1;
-
-  character::CharacterSetup setup;
-  setup.graph = &*g;
-  setup.walk_clip_mps = walk.speed_mps;
-  setup.locomotion.gait.walk_max_mps = walk.speed_mps;
-  setup.locomotion.gait.run_mps = run.speed_mps;
-  setup.legs = character::legs_by_name(skeleton, {"upper_leg_l", "lower_leg_l", "foot_l", "toe_l"},
-                                       {"upper_leg_r", "lower_leg_r", "foot_r", "toe_r"})
-                   .value();
+  // Once per character type: the procedural humanoid's clips, clip set, locomotion graph and legs.
+  auto type = character::ProceduralCharacter::create();
+  if (!type) return std::fprintf(stderr, "anima: %s\n", type.error().message().c_str()), 1;
+  const character::CharacterSetup& setup = (*type)->setup();
 
   // The built-in course: stand, full push, let go, a slow walk, a run, a 180-degree turn, a stop, a jump.
   character::CourseSetup course;
   course.character = &setup;
-  const char* feet[] = {"foot_l", "toe_l", "foot_r", "toe_r"};
-  for (int i = 0; i < 4; ++i) course.feet[i] = skeleton.find(feet[i]);
+  for (int i = 0; i < 4; ++i) course.feet[i] = (*type)->foot_points()[static_cast<std::size_t>(i)];
   float distance = 0.0f;
   vec3 last(0.0f);
   auto metrics = character::run_course(course, character::default_course(), [&](int, float, const character::Character& c) {

@@ -2,15 +2,12 @@
 // feet that do not slide, turns within their limit, jumps, no allocation.
 #include <gtest/gtest.h>
 
-#include <atomic>
 #include <array>
 #include <cmath>
 #include <memory>
 
 #include "anima/character/character.h"
 #include "anima/character/metrics.h"
-#include "anima/offline/pack_clip.h"
-#include "anima/procedural/humanoid.h"
 #include "character_fixture.h"
 
 namespace anima::character {
