@@ -318,9 +318,9 @@ TEST(GraphInstance, InertializationStartsFromWhatWasShownAndEndsOnTheTarget) {
   const std::uint32_t run_sample = g.states()[move].first_sample + 1;
   Pose target = sample(r.run_p, gi.sample_time(run_sample));
   const float jump = max_angle(shown, target, joints());
-  ASSERT_GT(jump, glm::radians(20.0f));  // switching would pop this much
+  ASSERT_GT(jump, glm::radians(60.0f));  // switching would pop this much (measured 100 degrees)
   Pose out = evaluate(gi, scratch);
-  EXPECT_LT(max_angle(out, shown, joints()), glm::radians(3.0f));  // continuous
+  EXPECT_LT(max_angle(out, shown, joints()), glm::radians(0.5f));  // continuous (measured 0.16 degrees)
   // The offset decays without overshoot, and is gone after the duration.
   float last = max_angle(out, target, joints());
   for (int f = 2; f <= 24; ++f) {
