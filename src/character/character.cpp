@@ -1,6 +1,7 @@
 // Character: locomotion -> graph -> pose -> root motion -> mover -> world matrices.
 #include "anima/character/character.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -86,8 +87,10 @@ Result<std::array<FootLockLeg, 2>> legs_by_name(const Skeleton& sk, const char* 
 Result<Character> Character::create(const CharacterSetup& setup, Mover& mover, float yaw_rad) {
   if (!setup.graph) return make_error("the setup has no graph", "character::Character");
   ANIMA_CHECK(validate(setup.locomotion));
-  if (!std::isfinite(setup.walk_clip_mps) || !std::isfinite(setup.jump_speed_mps) || setup.jump_speed_mps < 0.0f)
-    return make_error("walk_clip_mps and jump_speed_mps must be finite (jump >= 0)", "character::Character");
+  if (!std::isfinite(setup.walk_clip_mps) || !std::isfinite(setup.jump_speed_mps) || setup.jump_speed_mps < 0.0f ||
+      !(setup.wall_lookahead_s >= 0.0f && setup.wall_lookahead_s <= 10.0f))
+    return make_error("walk_clip_mps and jump_speed_mps must be finite (jump >= 0), wall_lookahead_s in [0, 10]",
+                      "character::Character");
   if (!std::isfinite(yaw_rad)) return make_error("the yaw is not finite", "character::Character");
   const graph::Graph& g = *setup.graph;
   Character c(setup, mover, graph::GraphInstance::create(g));
@@ -136,6 +139,17 @@ Status Character::update(float dt, const LocomotionInput& input, graph::Evaluati
   // Input -> what the character asks for.
   state_.grounded = mover_->on_ground();
   out_ = step_locomotion(setup_->locomotion, state_, input, dt, setup_->walk_clip_mps);
+  // What the world lets through: the speed along the heading the mover could achieve. The
+  // state keeps the cut, so the acceleration limit brings the speed back when the way clears.
+  if (setup_->wall_lookahead_s > 0.0f && out_.speed_mps > 0.0f && state_.grounded) {
+    const vec3 heading = glm::angleAxis(out_.heading_rad, vec3(0.0f, 1.0f, 0.0f)) * vec3(0.0f, 0.0f, 1.0f);
+    const vec3 reach = mover_->reachable(heading * out_.speed_mps, setup_->wall_lookahead_s);
+    const float along = std::clamp(glm::dot(reach, heading), 0.0f, out_.speed_mps);
+    if (along < out_.speed_mps) {
+      out_.speed_mps = state_.speed_mps = along;
+      if (setup_->walk_clip_mps > 0.0f) out_.walk_rate = std::min(1.0f, along / setup_->walk_clip_mps);
+    }
+  }
   set(params_.speed, out_.speed_mps);
   set(params_.walk_rate, out_.walk_rate);
   set(params_.gait, static_cast<float>(out_.gait));

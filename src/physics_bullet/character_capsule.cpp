@@ -71,22 +71,9 @@ bool CharacterCapsule::walkable_at(const Hit& hit, const vec3& heading, float ma
   return ray && walkable(ray->normal);
 }
 
-Status CharacterCapsule::jump(float up_speed) {
-  if (!std::isfinite(up_speed) || !(up_speed > 0.0f)) return make_error("character capsule: jump needs a finite speed > 0");
-  if (!on_ground_) return make_error("character capsule: jump needs the capsule on the ground");
-  on_ground_ = false;
-  fall_speed_ = up_speed;  // the vertical speed (up positive): the fall below starts from it
-  return ok();
-}
-
-Status CharacterCapsule::move(const vec3& velocity, float dt) {
-  if (!(dt > 0.0f) || !std::isfinite(dt)) return make_error("character capsule: move needs a finite dt > 0");
-  if (!finite(velocity)) return make_error("character capsule: move needs a finite velocity");
-  const vec3 start = center_;
+vec3 CharacterCapsule::horizontal_move(const vec3& horizontal) const {
   const float feet_y = feet().y;
-  const vec3 horizontal(velocity.x * dt, 0.0f, velocity.z * dt);
   const vec3 up(0.0f, 1.0f, 0.0f);
-
   // 1. The move as it is, sliding along what it meets (walkable slopes lift it along them).
   bool blocked = false;
   vec3 end = slide(center_, horizontal, blocked);
@@ -103,7 +90,35 @@ Status CharacterCapsule::move(const vec3& velocity, float dt) {
       end = raised - up * drop;
     }
   }
-  // 3. Vertically: on the ground, stick to it within the step height (down slopes and steps);
+  return end;
+}
+
+vec3 CharacterCapsule::reachable_velocity(const vec3& velocity, float lookahead_s) const {
+  if (!(lookahead_s > 0.0f) || !std::isfinite(lookahead_s) || !finite(velocity)) return vec3(0.0f);
+  const vec3 horizontal(velocity.x * lookahead_s, 0.0f, velocity.z * lookahead_s);
+  if (!on_ground_) return horizontal / lookahead_s;  // in the air nothing is walked into
+  const vec3 d = horizontal_move(horizontal) - center_;
+  return vec3(d.x, 0.0f, d.z) / lookahead_s;
+}
+
+Status CharacterCapsule::jump(float up_speed) {
+  if (!std::isfinite(up_speed) || !(up_speed > 0.0f)) return make_error("character capsule: jump needs a finite speed > 0");
+  if (!on_ground_) return make_error("character capsule: jump needs the capsule on the ground");
+  on_ground_ = false;
+  fall_speed_ = up_speed;  // the vertical speed (up positive): the fall below starts from it
+  return ok();
+}
+
+Status CharacterCapsule::move(const vec3& velocity, float dt) {
+  if (!(dt > 0.0f) || !std::isfinite(dt)) return make_error("character capsule: move needs a finite dt > 0");
+  if (!finite(velocity)) return make_error("character capsule: move needs a finite velocity");
+  const vec3 start = center_;
+  const float feet_y = feet().y;
+  const vec3 horizontal(velocity.x * dt, 0.0f, velocity.z * dt);
+  const vec3 up(0.0f, 1.0f, 0.0f);
+
+  vec3 end = horizontal_move(horizontal);
+  // 3. Then vertically: on the ground, stick to it within the step height (down slopes and steps);
   // otherwise fall with gravity. Steep ground below is slid down, not stood on.
   bool grounded = false;
   if (on_ground_) {

@@ -82,6 +82,46 @@ TEST(CapsuleMover, AWallStopsItAndThePoseStaysOnTheCapsule) {
   EXPECT_LT(r.gap_cm, 0.01f);
 }
 
+TEST(CapsuleMover, PushedIntoAWallItStandsStillAndWalksOffWhenTheStickTurns) {
+  World w = level();
+  ASSERT_TRUE(w.add_box(physics::Obb{vec3(0.0f, 1.0f, 4.25f), glm::mat3(1.0f), vec3(3.0f, 1.0f, 0.25f)}, 0.0f).has_value());
+  const auto& f = testing::fixture();
+  auto capsule = CharacterCapsule::create(w, vec3(0.0f));
+  ASSERT_TRUE(capsule.has_value());
+  CapsuleMover mover(*capsule);
+  auto scratch = graph::EvaluationScratch::for_graph(*f.graph);
+  auto c = Character::create(f.setup, mover).value();
+  LocomotionInput in;
+  in.stick = vec2(0.0f, 1.0f);
+  // Run into the wall (reached within about 2 s) and keep pushing for 2 s more; the feet over
+  // the last second.
+  float ankle_drift = 0.0f, max_asked = 0.0f;
+  vec3 ankle0[2];
+  for (int k = 0; k < 240; ++k) {
+    ASSERT_TRUE(c.update(kDt, in, scratch));
+    if (k >= 180) {
+      max_asked = std::max(max_asked, glm::length(c.asked_velocity()));
+      for (int side = 0; side < 2; ++side) {
+        const vec3 a(c.model()[static_cast<std::size_t>(f.foot_points[static_cast<std::size_t>(2 * side)])][3]);
+        if (k == 180) ankle0[side] = a;
+        ankle_drift = std::max(ankle_drift, glm::length(a - ankle0[side]));
+      }
+    }
+  }
+  const float radius = CapsuleSettings{}.radius;
+  EXPECT_GT(c.position().z, 4.0f - radius - 0.1f);  // at the wall
+  EXPECT_LT(max_asked, 0.05f);                       // asks nothing of it: standing, not running on the spot
+  EXPECT_LT(ankle_drift, 0.01f);
+  const auto active = c.graph().active_states(0);
+  ASSERT_EQ(active.size(), 1u);
+  EXPECT_EQ(active[0].state, f.graph->find_state(0, "idle").value());
+  // The stick turned along the wall (to the right, -x): it walks off.
+  in.stick = vec2(1.0f, 0.0f);
+  const float x0 = c.position().x;
+  for (int k = 0; k < 120; ++k) ASSERT_TRUE(c.update(kDt, in, scratch));
+  EXPECT_LT(c.position().x, x0 - 5.0f);  // 5.9 m: it turns and runs
+}
+
 TEST(CapsuleMover, AStepLiftsItAndAJumpLandsAfterItsArc) {
   World w = level();
   // A 20 cm step from z = 2 on.

@@ -122,6 +122,33 @@ TEST(CharacterCapsule, SlidesAlongWallsFallsAndLands) {
 
 // The capsule is no body of the world: creating one adds nothing, rays pass through it, and bad
 // moves are errors that leave it where it was.
+TEST(CharacterCapsule, ReachableVelocityIsWhatAMoveWouldAchieveWithoutMoving) {
+  World w = level();
+  // A wall whose face is at z = 2 (x from -3 to 3).
+  ASSERT_TRUE(w.add_box(Obb{vec3(0.0f, 1.0f, 2.25f), glm::mat3(1.0f), vec3(3.0f, 1.0f, 0.25f)}, 0.0f).has_value());
+  auto c = CharacterCapsule::create(w, vec3(0.0f));
+  ASSERT_TRUE(c.has_value());
+  ASSERT_TRUE(c->move(vec3(0.0f), 1.0f / 60.0f).has_value());  // settle on the ground
+  // Free: all of it, whatever the lookahead.
+  const vec3 free = c->reachable_velocity(vec3(0.0f, 0.0f, 2.0f), 0.5f);
+  EXPECT_NEAR(free.z, 2.0f, 1e-3f);
+  EXPECT_NEAR(free.x, 0.0f, 1e-4f);
+  // The wall 1.7 m ahead of the capsule's front: over 1 s at 2 m/s it gets 1.7 m (less the skin).
+  const float radius = CapsuleSettings{}.radius;
+  const vec3 cut = c->reachable_velocity(vec3(0.0f, 0.0f, 2.0f), 1.0f);
+  EXPECT_NEAR(cut.z, 2.0f - radius, 0.02f);
+  // Against the wall: nothing into it; diagonally, the part along it.
+  ASSERT_TRUE(c->teleport(vec3(0.0f, 0.0f, 2.0f - radius - 0.01f)).has_value());
+  ASSERT_TRUE(c->move(vec3(0.0f), 1.0f / 60.0f).has_value());
+  const vec3 into = c->reachable_velocity(vec3(0.0f, 0.0f, 2.0f), 0.2f);
+  EXPECT_LT(into.z, 0.06f);  // the 1 cm left, over 0.2 s
+  const vec3 diagonal = c->reachable_velocity(vec3(1.0f, 0.0f, 1.0f), 0.2f);
+  EXPECT_NEAR(diagonal.x, 1.0f, 0.02f);
+  EXPECT_LT(diagonal.z, 0.06f);
+  // It did not move.
+  EXPECT_NEAR(c->feet().z, 2.0f - radius - 0.01f, 0.006f);
+}
+
 TEST(CharacterCapsule, JumpsAsHighAndAsLongAsBallisticsSay) {
   World w = level();
   auto c = CharacterCapsule::create(w, vec3(0.0f));

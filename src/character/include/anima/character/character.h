@@ -43,6 +43,13 @@ class Mover {
   virtual void move(const vec3& velocity, float jump_speed, float dt) = 0;
   virtual vec3 feet() const = 0;  // the bottom of the capsule, world space
   virtual bool on_ground() const = 0;
+  // The horizontal velocity a move at `velocity` would achieve over the next lookahead_s
+  // seconds, without moving (walls slow it or turn it along them). A mover with no walls
+  // returns `velocity`.
+  virtual vec3 reachable(const vec3& velocity, float lookahead_s) const {
+    (void)lookahead_s;
+    return vec3(velocity.x, 0.0f, velocity.z);
+  }
 };
 
 // A mover without physics: stands on an ik::Ground (or the plane y = 0), steps up and down to
@@ -68,6 +75,11 @@ struct CharacterSetup {
   LocomotionSettings locomotion;
   float walk_clip_mps = 1.4f;  // the walk clip's own root speed (walk_rate = speed over it, <= 1)
   float jump_speed_mps = 4.0f;
+  // Walls: each frame the mover is asked how much of the locomotion's velocity it could achieve
+  // over this many seconds, and the speed asked of the graph is cut to that (so a character
+  // pushed into a wall slows into its idle instead of running on the spot, and walks off
+  // again when the stick turns away). 0: never cut.
+  float wall_lookahead_s = 0.15f;
   // Foot locking (foot_lock.h): the legs (hip -1: none) and the ground the feet stand on
   // (null: the plane y = 0; borrowed).
   std::array<FootLockLeg, 2> legs{};

@@ -16,6 +16,9 @@ class CapsuleMover final : public character::Mover {
   void move(const vec3& velocity, float jump_speed, float dt) override;
   vec3 feet() const override { return capsule_->feet(); }
   bool on_ground() const override { return capsule_->on_ground(); }
+  vec3 reachable(const vec3& velocity, float lookahead_s) const override {
+    return capsule_->reachable_velocity(velocity, lookahead_s);
+  }
   // What the last move reported (the capsule refuses non-finite input; the Character never sends it).
   const Status& last_status() const { return status_; }
 

@@ -29,6 +29,11 @@ class CharacterCapsule {
   // vertical part is ignored: gravity, slopes and steps decide the height). Fails, not moving,
   // for bad values.
   Status move(const vec3& velocity, float dt);
+  // The horizontal velocity a move at `velocity` would achieve over the next lookahead_s
+  // seconds (walls slide it, steps and walkable slopes let it through), without moving: what a
+  // character asks of its animation so that it does not run on the spot against a wall. In the
+  // air it is `velocity` unchanged; zero for bad values.
+  vec3 reachable_velocity(const vec3& velocity, float lookahead_s) const;
   // Leaves the ground at up_speed m/s (finite, > 0); the next moves carry it up and gravity
   // brings it down. Fails, changing nothing, when it is not on the ground.
   Status jump(float up_speed);
@@ -51,6 +56,9 @@ class CharacterCapsule {
   // Collide and slide from `from` by `d`; returns the end. `blocked` reports a contact with an
   // unwalkable surface (a wall, a steep slope) on the way.
   vec3 slide(vec3 from, vec3 d, bool& blocked) const;
+  // Where the centre ends after a horizontal move by `horizontal` (slid, stepped up), before
+  // the vertical part (ground stick or fall).
+  vec3 horizontal_move(const vec3& horizontal) const;
 
   const World* world_;
   CapsuleSettings settings_;
