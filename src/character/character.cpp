@@ -114,6 +114,17 @@ Result<Character> Character::create(const CharacterSetup& setup, Mover& mover, f
     for (int j : {leg.hip, leg.knee, leg.ankle, leg.toe < 0 ? leg.ankle : leg.toe})
       if (j < 0 || j >= static_cast<int>(n)) return make_error("a leg joint is not a joint of the skeleton", "character::Character");
   }
+  const FootPlacementSettings& fp = setup.foot_placement;
+  if (!(fp.time_constant_s >= 0.0f && fp.time_constant_s <= 10.0f && fp.soften >= 0.0f && fp.soften < 1.0f &&
+        fp.max_drop >= 0.0f && fp.max_drop <= 10.0f && fp.max_slope >= 0.0f && fp.max_slope <= 1.5707964f &&
+        fp.air_fade_s >= 0.0f && fp.air_fade_s <= 10.0f))
+    return make_error("foot_placement: time_constant_s and air_fade_s in [0, 10], soften in [0, 1), max_drop in [0, 10], "
+                      "max_slope in [0, pi/2]",
+                      "character::Character");
+  c.pelvis_ = fp.pelvis >= 0 ? fp.pelvis : g.clips().root_joint();
+  if (fp.pelvis >= static_cast<int>(n)) return make_error("foot_placement.pelvis is not a joint of the skeleton", "character::Character");
+  c.placement_.time_constant = fp.time_constant_s;
+  c.last_feet_y_ = mover.feet().y;
   ANIMA_CHECK(runtime::local_to_model_soa(g.skeleton(), c.local_, c.model_, c.transform()));
   return c;
 }
@@ -186,12 +197,47 @@ Status Character::update(float dt, const LocomotionInput& input, graph::Evaluati
   const Skeleton& sk = setup_->graph->skeleton();
   const mat4 root = transform();
   ANIMA_CHECK(runtime::local_to_model_soa(sk, local_, model_, root));
-  // Planted feet stay where they landed.
-  if (setup_->foot_lock.enabled && setup_->legs[0].hip >= 0 && setup_->legs[1].hip >= 0) {
+  // Feet on the ground under them, then planted feet stay where they landed.
+  const bool has_legs = setup_->legs[0].hip >= 0 && setup_->legs[1].hip >= 0;
+  const FootPlacementSettings& fp = setup_->foot_placement;
+  const bool place = fp.enabled && has_legs && setup_->ground && pelvis_ >= 0;
+  const bool lock = setup_->foot_lock.enabled && has_legs;
+  const float feet_y = mover_->feet().y;
+  if (place || lock) {
     ANIMA_CHECK(runtime::from_soa(local_, local_aos_));
     ik::Pose pose{&sk, local_aos_, model_, root};
-    const vec3 forward = glm::angleAxis(yaw_, vec3(0.0f, 1.0f, 0.0f)) * vec3(0.0f, 0.0f, 1.0f);
-    ANIMA_CHECK(lock_feet(pose, setup_->legs, setup_->ground, setup_->foot_lock, feet_, forward, dt));
+    if (place) {
+      const float rate = fp.air_fade_s > 0.0f ? dt / fp.air_fade_s : 1.0f;
+      placement_weight_ = std::clamp(placement_weight_ + (mover_->on_ground() ? rate : -rate), 0.0f, 1.0f);
+      // The smoothing runs in world space: shifted by the capsule's own vertical move, so a step
+      // up is taken by the legs and the pelvis over the time constant, not by the whole body at once.
+      if (placement_.started) {
+        const float moved = feet_y - last_feet_y_;
+        placement_.offsets[0] -= moved;
+        placement_.offsets[1] -= moved;
+        placement_.pelvis_drop -= moved;
+      }
+      ik::FootPlacementRequest req;
+      req.pelvis = pelvis_;
+      for (std::size_t i = 0; i < 2; ++i) {
+        const FootLockLeg& leg = setup_->legs[i];
+        req.legs[i] = ik::Leg{leg.hip, leg.knee, leg.ankle, vec3(0.0f, 0.0f, 1.0f)};
+        req.planted_height[i] = leg.planted_height;
+      }
+      req.ground = setup_->ground;
+      req.authored_ground = feet_y;
+      req.soften = fp.soften;
+      req.max_drop = fp.max_drop;
+      req.max_slope = fp.max_slope;
+      req.weight = placement_weight_;
+      ANIMA_TRY(const ik::FootPlacementResult placed, ik::place_feet(pose, req, &placement_, dt));
+      (void)placed;
+    }
+    last_feet_y_ = feet_y;
+    if (lock) {
+      const vec3 forward = glm::angleAxis(yaw_, vec3(0.0f, 1.0f, 0.0f)) * vec3(0.0f, 0.0f, 1.0f);
+      ANIMA_CHECK(lock_feet(pose, setup_->legs, setup_->ground, setup_->foot_lock, feet_, forward, dt));
+    }
     ANIMA_CHECK(runtime::to_soa(local_aos_, local_));
   }
   return ok();

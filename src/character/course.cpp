@@ -72,17 +72,22 @@ Course default_course() {
 
 namespace {
 
-// A character and its mover, in place (the character keeps a pointer to the mover).
+// A character and its mover (the character keeps a pointer to the mover).
 struct Sim {
-  GroundMover mover;
+  std::unique_ptr<Mover> mover;
   std::optional<Character> character;
 };
 
-std::unique_ptr<Sim> make_sim(const CourseSetup& s) {
-  auto sim = std::make_unique<Sim>(Sim{GroundMover(s.ground, vec3(0.0f)), std::nullopt});
-  auto c = Character::create(*s.character, sim->mover);
-  if (!c) return nullptr;
-  sim->character.emplace(std::move(c).value());
+Result<std::unique_ptr<Sim>> make_sim(const CourseSetup& s) {
+  auto sim = std::make_unique<Sim>();
+  if (s.make_mover) {
+    ANIMA_TRY(sim->mover, s.make_mover());
+    if (!sim->mover) return make_error("the mover factory made no mover", "character::run_course");
+  } else {
+    sim->mover = std::make_unique<GroundMover>(s.ground, vec3(0.0f));
+  }
+  ANIMA_TRY(Character c, Character::create(*s.character, *sim->mover));
+  sim->character.emplace(std::move(c));
   return sim;
 }
 
@@ -111,9 +116,8 @@ Result<CourseMetrics> run_course(const CourseSetup& s, const Course& course, con
   int first_change = -1;
   for (int k = 0; k < frames && first_change < 0; ++k)
     if (glm::length(course.input_at(static_cast<float>(k) * dt).stick) > rest) first_change = k;
-  auto sim = make_sim(s);
-  auto twin = make_sim(s);
-  if (!sim || !twin) return make_error("the character could not be made", "character::run_course");
+  ANIMA_TRY(std::unique_ptr<Sim> sim, make_sim(s));
+  ANIMA_TRY(std::unique_ptr<Sim> twin, make_sim(s));
   auto scratch = graph::EvaluationScratch::for_graph(*s.character->graph);
   // Planted heights of the foot points: the rest pose's, feet flat.
   std::vector<mat4> rest_model(sk.joint_count());

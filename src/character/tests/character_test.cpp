@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "anima/character/character.h"
 #include "anima/character/metrics.h"
@@ -143,6 +144,49 @@ TEST(Character, LettingGoStopsAndAJumpLeavesTheGroundAfterItsAnticipation) {
   }
   EXPECT_NEAR(lift * kDt, fixture().setup.locomotion.jump.anticipation_s, 1.5f * kDt);
   EXPECT_TRUE(r->mover.on_ground());  // landed (4 m/s up: 0.82 s in the air)
+}
+
+// Walks up a 6-degree slope (from z = 1 on) for 5 s with foot locking off (it alone would hold
+// feet where they touch the slope): the deepest a foot point (ankle or toe, less its planted
+// height) goes into the ground.
+struct SlopeWalk {
+  float deepest_cm = 0.0f;
+};
+SlopeWalk walk_up_slope(bool place) {
+  const Fixture& f = fixture();
+  const float slope = std::tan(6.0f * kPi / 180.0f);
+  std::vector<float> heights(41 * 161);
+  for (std::size_t k = 0; k < 161; ++k)
+    for (std::size_t i = 0; i < 41; ++i) heights[k * 41 + i] = slope * std::max(0.0f, 0.1f * static_cast<float>(k) - 3.0f);
+  auto ground = ik::HeightfieldGround::create(41, 161, vec2(-2.0f, -2.0f), 0.1f, heights).value();
+  CharacterSetup setup = f.setup;
+  setup.ground = &ground;
+  setup.foot_lock.enabled = false;
+  setup.foot_placement.enabled = place;
+  GroundMover mover(&ground, vec3(0.0f));
+  auto scratch = graph::EvaluationScratch::for_graph(*f.graph);
+  auto c = Character::create(setup, mover).value();
+  LocomotionInput in;
+  in.stick = vec2(0.0f, 0.5f);
+  SlopeWalk r;
+  for (int k = 0; k < 300; ++k) {
+    EXPECT_TRUE(c.update(kDt, in, scratch));
+    if (k < 60) continue;  // under way, on the slope
+    for (std::size_t point = 0; point < 4; ++point) {
+      const vec3 x(c.model()[static_cast<std::size_t>(f.foot_points[point])][3]);
+      r.deepest_cm = std::max(r.deepest_cm, -100.0f * (x.y - ground.height_at(x.x, x.z) - f.planted[point]));
+    }
+  }
+  EXPECT_GT(c.position().z, 3.0f);  // it got onto the slope
+  return r;
+}
+
+TEST(Character, FootPlacementPutsTheFeetOnASlope) {
+  const SlopeWalk flat_feet = walk_up_slope(false);
+  const SlopeWalk placed = walk_up_slope(true);
+  // The animation's feet, made on flat ground, go 4.0 cm into the slope ahead; placed, 0.14 cm.
+  EXPECT_GT(flat_feet.deepest_cm, 3.0f);
+  EXPECT_LT(placed.deepest_cm, 0.3f);
 }
 
 TEST(Character, BadCallsAreErrors) {

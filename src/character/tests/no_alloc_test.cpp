@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <vector>
 
 #include "anima/character/character.h"
 #include "anima/offline/pack_clip.h"
@@ -45,7 +46,14 @@ TEST(CharacterNoAlloc, UpdateDoesNotAllocate) {
   CharacterSetup setup;
   setup.graph = &g;
   setup.walk_clip_mps = walk.speed_mps;
-  GroundMover mover(nullptr, vec3(0.0f));
+  // Legs and uneven ground: foot placement and foot locking run too.
+  setup.legs = legs_by_name(sk, {"upper_leg_l", "lower_leg_l", "foot_l", "toe_l"}, {"upper_leg_r", "lower_leg_r", "foot_r", "toe_r"}).value();
+  std::vector<float> heights(81 * 81);
+  for (std::size_t k = 0; k < heights.size(); ++k)
+    heights[k] = 0.05f * std::sin(0.3f * static_cast<float>(k % 81)) * std::cos(0.2f * static_cast<float>(k / 81));
+  const auto ground = ik::HeightfieldGround::create(81, 81, vec2(-20.0f), 0.5f, heights).value();
+  setup.ground = &ground;
+  GroundMover mover(&ground, vec3(0.0f));
   auto character = Character::create(setup, mover).value();
   auto scratch = graph::EvaluationScratch::for_graph(g);
   std::size_t events = 0, changes = 0;
@@ -59,6 +67,7 @@ TEST(CharacterNoAlloc, UpdateDoesNotAllocate) {
     changes += character.graph().state_changes().size();
   }
   EXPECT_EQ(count.stop(), 0);
+  EXPECT_GT(glm::length(character.position()), 1.0f);  // it went somewhere
   EXPECT_GT(events, 5u);
   EXPECT_GE(changes, 4u);  // jumps and landings
 }

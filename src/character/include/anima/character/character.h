@@ -3,7 +3,8 @@
 //   stick -> locomotion (smoothing, gait, limited turns, jump anticipation)
 //         -> graph parameters -> advance -> evaluate (the local pose)
 //         -> root motion -> the mover (capsule) -> the character's world transform
-//         -> world-space joint matrices -> foot locking (planted feet held by leg IK).
+//         -> world-space joint matrices -> foot placement (feet onto the ground under them)
+//         -> foot locking (planted feet held by leg IK).
 // The velocity is the animation's (root motion), so the feet do not slide; the mover (a physics
 // capsule, or GroundMover without physics) decides where the character ends up, and the pose
 // follows it where the world blocks the motion. The facing is the locomotion's heading (turns
@@ -29,6 +30,7 @@
 #include "anima/core/result.h"
 #include "anima/graph/graph.h"
 #include "anima/graph/instance.h"
+#include "anima/ik/foot_placement.h"
 #include "anima/ik/ground.h"
 #include "anima/runtime/soa.h"
 
@@ -70,6 +72,20 @@ class GroundMover final : public Mover {
   bool on_ground_ = true;
 };
 
+// Foot placement (ik::place_feet) on the setup's ground, before foot locking: the animation's
+// feet, made on flat ground at the capsule's height, carried onto the ground under each (slopes,
+// steps), the pelvis lowered for the lower foot, planted feet turned to the surface. Used when
+// the setup has a ground and legs; faded out in the air.
+struct FootPlacementSettings {
+  bool enabled = true;
+  int pelvis = -1;               // the joint lowered (an ancestor of both hips); -1: the clip set's root joint
+  float time_constant_s = 0.05f; // smoothing of the pelvis drop and the foot offsets
+  float soften = 0.01f;          // two-bone soft extension (ik::FootPlacementRequest)
+  float max_drop = 0.5f;
+  float max_slope = 0.785398f;   // radians
+  float air_fade_s = 0.1f;       // fades out over this when the mover leaves the ground, in when it lands
+};
+
 struct CharacterSetup {
   const graph::Graph* graph = nullptr;  // borrowed; its clips and skeleton too
   LocomotionSettings locomotion;
@@ -84,6 +100,7 @@ struct CharacterSetup {
   // (null: the plane y = 0; borrowed).
   std::array<FootLockLeg, 2> legs{};
   FootLockSettings foot_lock;
+  FootPlacementSettings foot_placement;
   const ik::Ground* ground = nullptr;
 };
 
@@ -134,6 +151,10 @@ class Character {
   std::vector<Transform> local_aos_;  // for foot locking (the IK jobs work on transforms)
   std::vector<mat4> model_;
   std::array<FootLockState, 2> feet_{};
+  ik::FootPlacementContext placement_;
+  float placement_weight_ = 1.0f;
+  float last_feet_y_ = 0.0f;
+  int pelvis_ = -1;
 };
 
 }  // namespace anima::character

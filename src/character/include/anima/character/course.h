@@ -19,6 +19,7 @@
 //  - capsule_pose_gap_cm: the largest horizontal distance between the root joint and the mover.
 
 #include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -59,10 +60,15 @@ struct CourseMetrics {
   int contacts = 0;
 };
 
+// Makes a mover standing at the origin (a capsule in its own physics world, say). Called twice
+// per run: the response latency is measured against a twin, which must not meet the first.
+using MoverFactory = std::function<Result<std::unique_ptr<Mover>>()>;
+
 // What the runner needs to know of the rig and the world.
 struct CourseSetup {
   const CharacterSetup* character = nullptr;
-  const ik::Ground* ground = nullptr;  // null: the plane y = 0
+  const ik::Ground* ground = nullptr;  // what the feet are measured against; null: the plane y = 0
+  MoverFactory make_mover;             // null: a GroundMover on `ground`
   int feet[4] = {-1, -1, -1, -1};      // ankle and toe joints of the left and right foot
   float fps = 60.0f;
 };
