@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -67,6 +68,15 @@ Course default_course() {
   at(14.51f, vec2(0.0f), true); // jump from standing
   at(14.7f, vec2(0.0f));
   at(16.5f, vec2(0.0f));
+  return c;
+}
+
+Course tuning_course() {
+  Course c;
+  c.samples = {{0.0f, vec2(0.0f)},         {0.5f, vec2(0.0f)},         {0.51f, vec2(0.7f, 0.7f)},
+               {2.5f, vec2(0.7f, 0.7f)},    {2.51f, vec2(0.0f)},        {3.5f, vec2(0.0f)},
+               {3.51f, vec2(0.0f, 0.6f)},   {5.0f, vec2(-0.5f, -0.3f)}, {6.5f, vec2(-0.5f, -0.3f)},
+               {6.51f, vec2(0.0f)},         {8.0f, vec2(0.0f)}};
   return c;
 }
 
@@ -158,12 +168,12 @@ Result<CourseMetrics> run_course(const CourseSetup& s, const Course& course, con
       points[static_cast<std::size_t>(i)] = vec3(c.model()[static_cast<std::size_t>(s.feet[i])][3]);
       ground[static_cast<std::size_t>(i)] = ground_under(s.ground, points[static_cast<std::size_t>(i)]);
     }
-    if (c.on_ground()) slide.add(points, ground);
+    if (c.on_ground()) slide.add(points, ground, t);
     bool blending = false;
     for (const graph::Graph::Layer& layer : s.character->graph->layers())
       blending = blending || c.graph().active_states(layer.machine).size() > 1 || c.graph().inertializing(0);
     if (c.on_ground() && !blending)
-      steady.add(points, ground);
+      steady.add(points, ground, t);
     else
       steady.break_contacts();
     // Latency: the twin holds the stick at rest from the first change on.
@@ -186,6 +196,8 @@ Result<CourseMetrics> run_course(const CourseSetup& s, const Course& course, con
   }
   m.foot_slide_max_cm = 100.0f * slide.max_slide_m();
   m.foot_slide_steady_max_cm = 100.0f * steady.max_slide_m();
+  m.foot_slide_worst_t_s = slide.worst_start_s();
+  m.foot_slide_worst_point = static_cast<int>(slide.worst_point());
   m.contacts = static_cast<int>(slide.contacts());
   return m;
 }

@@ -16,7 +16,7 @@ std::size_t FootSlideMeter::contacts() const {
   return c;
 }
 
-void FootSlideMeter::add(std::span<const vec3> points, std::span<const float> ground) {
+void FootSlideMeter::add(std::span<const vec3> points, std::span<const float> ground, float t) {
   const std::size_t n = std::min({n_, points.size(), ground.size()});
   for (std::size_t i = 0; i < n; ++i) {
     const float above = points[i].y - ground[i];
@@ -24,11 +24,13 @@ void FootSlideMeter::add(std::span<const vec3> points, std::span<const float> gr
     const bool planted = above <= planted_height_[i] + tolerance_;
     if (planted && !in_contact_[i]) {
       start_[i] = points[i];
+      start_t_[i] = t;
       ++contacts_[i];
     }
     if (planted) {
       const float dx = points[i].x - start_[i].x, dz = points[i].z - start_[i].z;
-      max_ = std::max(max_, std::sqrt(dx * dx + dz * dz));
+      const float d = std::sqrt(dx * dx + dz * dz);
+      if (d > max_) max_ = d, worst_start_ = start_t_[i], worst_point_ = i;
     }
     in_contact_[i] = planted;
   }

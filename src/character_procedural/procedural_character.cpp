@@ -35,11 +35,21 @@ Result<std::unique_ptr<ProceduralCharacter>> ProceduralCharacter::create(const p
   ANIMA_TRY(c->run_, procedural::make_locomotion_cycle(procedural::Gait::kRun, options));
   ANIMA_TRY(const Clip start, procedural::make_locomotion_start(options));
   ANIMA_TRY(const Clip stop, procedural::make_locomotion_stop(options));
-  Clip idle;  // standing in the rest pose (joints with no keys hold it)
+  // Idle: standing as the start begins (the rest pose with the legs fitted by the gait's IK:
+  // knees a hair short of straight, so held feet stay within the legs' reach), held.
+  const Skeleton& sk = c->skeleton_;
+  std::vector<Transform> standing(sk.joint_count());
+  ANIMA_CHECK(clip::sample(start, sk, 0.0f, standing));
+  Clip idle;
   idle.name = "idle";
   idle.duration_s = 2.0f;
-  idle.joints.resize(c->skeleton_.joint_count());
-  const Skeleton& sk = c->skeleton_;
+  idle.joints.resize(sk.joint_count());
+  for (std::size_t j = 0; j < sk.joint_count(); ++j) {
+    JointTrack& t = idle.joints[j];
+    t.translation.times = t.rotation.times = {0.0f, idle.duration_s};
+    t.translation.values = {standing[j].translation, standing[j].translation};
+    t.rotation.values = {standing[j].rotation, standing[j].rotation};
+  }
   ANIMA_TRY(c->idle_p_, offline::pack_clip(idle, sk));
   ANIMA_TRY(c->walk_p_, offline::pack_clip(c->walk_.clip, sk));
   ANIMA_TRY(c->run_p_, offline::pack_clip(c->run_.clip, sk));

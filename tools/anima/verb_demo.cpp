@@ -3,6 +3,8 @@
 // anima demo face [...]: the procedural head speaks (espeak-ng, lip-sync), to DIR/demo_face.mp4.
 // anima demo ik [...] [--json]: the same character on uneven ground with foot placement, looking
 // at and reaching for a moving target, to DIR/demo_ik.mp4 and DIR/demo_ik.png.
+// anima demo character [--input COURSE.json] [...] [--json]: the Character driven by a stick
+// course through a level on Bullet, to DIR/demo_character.mp4 and DIR/demo_character.png.
 #include <algorithm>
 #include <cctype>
 #include <chrono>
@@ -18,6 +20,8 @@
 #include "anima/lipsync/lipsync.h"
 #include "anima/procedural/head.h"
 #include "anima/procedural/humanoid.h"
+#include "anima/character/character_json.h"
+#include "anima/demos/character.h"
 #include "anima/demos/locomotion.h"
 #include "anima/demos/face.h"
 #include "anima/demos/ik.h"
@@ -160,6 +164,73 @@ int run_demo_ragdoll(const RagdollOptions& opt) {
       });
 }
 
+struct CharacterOptions {
+  FilmOptions film{"out", "960x540", 0.0f, 30, false};  // the course decides how long
+  std::string input;
+  bool json = false;
+};
+
+constexpr const char* kFootPoints[4] = {"left ankle", "left toe", "right ankle", "right toe"};
+
+int run_demo_character(const CharacterOptions& opt) {
+  demos::CharacterDemoSettings settings;
+  auto size = parse_size(opt.film.size);
+  if (!size) return report_error(size.error());
+  settings.width = size->first;
+  settings.height = size->second;
+  settings.fps = opt.film.fps;
+  settings.out_dir = opt.film.out;
+  settings.video = !opt.film.no_video;
+  if (settings.video)
+    if (auto ffmpeg = render::find_ffmpeg(); !ffmpeg)
+      return report_error(make_error(ffmpeg.error().what + " (or pass --no-video)", ffmpeg.error().where));
+  if (!opt.input.empty()) {
+    auto course = character::read_course_file(opt.input);
+    if (!course) return report_error(course.error());
+    settings.course = std::move(*course);
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto asset = procedural::make_humanoid();
+  if (!asset) return report_error(asset.error());
+  auto outputs = demos::render_character_demo(*asset, settings);
+  if (!outputs) return report_error(outputs.error());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const demos::CharacterDemoStats& s = outputs->stats;
+  const character::CourseMetrics& m = s.metrics;
+  std::fprintf(stderr,
+               "anima: demo character: %.1f s course, %d frames at 60 Hz (%d filmed), %.1f m, %.1f s; 90%% of the run in %.3f s, "
+               "stopped in %.3f s, response %.1f ms, turns up to %.0f deg/s, foot slide %.1f cm (steady %.1f cm), root on the "
+               "capsule to %.2f cm, %.2f m from the wall at the closest\n",
+               s.course_s, m.frames, s.film_frames, s.distance_m, seconds, m.time_to_90pct_run_s, m.stop_time_s, m.response_latency_ms,
+               m.max_turn_rate_dps, m.foot_slide_max_cm, m.foot_slide_steady_max_cm, m.capsule_pose_gap_cm, s.wall_gap_m);
+  if (opt.json) {
+    nlohmann::ordered_json j{{"foot_slide_max_cm", round_to(m.foot_slide_max_cm, 1e2)},
+                             {"foot_slide_steady_max_cm", round_to(m.foot_slide_steady_max_cm, 1e2)},
+                             {"foot_slide_worst_t_s", round_to(m.foot_slide_worst_t_s, 1e3)},
+                             {"foot_slide_worst_point", kFootPoints[m.foot_slide_worst_point & 3]},
+                             {"time_to_90pct_run_s", round_to(m.time_to_90pct_run_s, 1e4)},
+                             {"stop_time_s", round_to(m.stop_time_s, 1e4)},
+                             {"max_turn_rate_dps", round_to(m.max_turn_rate_dps, 1e2)},
+                             {"response_latency_ms", round_to(m.response_latency_ms, 1e2)},
+                             {"capsule_pose_gap_cm", round_to(m.capsule_pose_gap_cm, 1e3)},
+                             {"frames", m.frames},
+                             {"contacts", m.contacts},
+                             {"film_frames", s.film_frames},
+                             {"course_s", round_to(s.course_s, 1e3)},
+                             {"distance_m", round_to(s.distance_m, 1e3)},
+                             {"highest_ground_m", round_to(s.highest_ground_m, 1e4)},
+                             {"jump_height_m", round_to(s.jump_height_m, 1e4)},
+                             {"wall_gap_m", round_to(s.wall_gap_m, 1e4)},
+                             {"video", outputs->video.string()},
+                             {"sheet", outputs->sheet.string()}};
+    std::cout << j.dump() << "\n";
+  } else {
+    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
+    std::printf("%s\n", outputs->sheet.c_str());
+  }
+  return 0;
+}
+
 struct FaceOptions {
   FilmOptions film{"out", "960x540", 0.0f, 30, false};  // 0 s: the speech's length plus a second
   std::string text = "Hello! I'm anima's procedural head. I blink, look about, and smile while I speak. Maybe you'll put me in a game?";
@@ -257,6 +328,7 @@ void add_demo_verb(CLI::App& app) {
       "  anima demo --no-video\n"
       "  anima demo ik               (the IK demo: see anima demo ik --help)\n"
       "  anima demo ragdoll          (the ragdoll demo: see anima demo ragdoll --help)\n"
+      "  anima demo character        (the Character demo: see anima demo character --help)\n"
       "  anima demo face             (the face demo: see anima demo face --help)");
   add_film_options(verb, *opt);
 
@@ -295,6 +367,29 @@ void add_demo_verb(CLI::App& app) {
   add_film_options(rd, rd_opt->film);
   rd->add_flag("--json", rd_opt->json, "Print the measurements as JSON on stdout");
 
+  auto ch_opt = std::make_shared<CharacterOptions>();
+  CLI::App* ch = verb->add_subcommand("character", "The Character demo: a stick course through a level (ramp, steps, a wall)");
+  ch->footer(
+      "The procedural character driven by a stick course: stand, a full push (the walk start, up to a run, up a\n"
+      "ramp onto a platform), let go (a stop), a gentle push (a slow walk down two steps), a run into a low wall\n"
+      "(it stops there and stands), the stick reversed (a 180-degree turn), stop, a jump. Root motion drives a\n"
+      "Bullet capsule; foot placement and foot locking keep the feet on the ground. The capsule (cyan) and the\n"
+      "stick (an orange arrow, 1 m at full push) are drawn. Writes DIR/demo_character.mp4 (needs ffmpeg) and\n"
+      "DIR/demo_character.png. --input reads a course: {\"samples\": [{\"t\": 0, \"stick\": [0, 0], \"jump\": false}, ...]}\n"
+      "(stick [x right, y forward] linear between samples, jump held until the next sample). --json prints what was\n"
+      "measured on the final poses at 60 Hz: foot_slide_max_cm, time_to_90pct_run_s, stop_time_s, max_turn_rate_dps,\n"
+      "response_latency_ms, capsule_pose_gap_cm, frames, ...\n"
+      "Examples:\n"
+      "  anima demo character\n"
+      "  anima demo character --input COURSE.json --out /tmp/character\n"
+      "  anima demo character --size 320x180 --no-video --json");
+  ch->add_option("--input", ch_opt->input, "A stick course (COURSE.json); default: the built-in course (16.5 s)");
+  ch->add_option("--out", ch_opt->film.out, "Output folder (default out/; created when missing)");
+  ch->add_option("--size", ch_opt->film.size, "Frame size WxH (default 960x540)");
+  ch->add_option("--fps", ch_opt->film.fps, "Film frames per second, dividing 60 (default 30)");
+  ch->add_flag("--no-video", ch_opt->film.no_video, "Only write the contact sheet (no ffmpeg needed)");
+  ch->add_flag("--json", ch_opt->json, "Print the measurements as JSON on stdout");
+
   auto face_opt = std::make_shared<FaceOptions>();
   CLI::App* fc = verb->add_subcommand("face", "The face demo: a procedural head speaks, blinks, looks about and smiles");
   fc->footer(
@@ -318,8 +413,9 @@ void add_demo_verb(CLI::App& app) {
   fc->add_option("--seed", face_opt->seed, "Seed of the blinks and saccades (default 7)");
   fc->add_flag("--json", face_opt->json, "Print the measurements as JSON on stdout");
 
-  add_verb(app, verb, [opt, ik, ik_opt, rd, rd_opt, fc, face_opt]() -> int {
+  add_verb(app, verb, [opt, ik, ik_opt, rd, rd_opt, ch, ch_opt, fc, face_opt]() -> int {
     if (ik->parsed()) return run_demo_ik(*ik_opt);
+    if (ch->parsed()) return run_demo_character(*ch_opt);
     if (rd->parsed()) return run_demo_ragdoll(*rd_opt);
     if (fc->parsed()) return run_demo_face(*face_opt);
     demos::LocomotionDemoSettings settings;

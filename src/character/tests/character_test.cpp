@@ -88,10 +88,10 @@ TEST(Character, PlantedFeetDoNotSlideAtAnySpeed) {
     const float locked = foot_slide(stick, 1.0f, &locked_contacts, true);
     EXPECT_GT(contacts, 8u) << stick;
     EXPECT_GT(locked_contacts, 4u) << stick;  // a held foot makes one contact of heel and toe
-    // Measured (2026-12-22) without foot locking 0.85, 0.92, 0.51 cm; with it 0.33, 0.40, 0.84.
+    // Measured (2026-12-22) without foot locking 0.85, 0.92, 0.51 cm; with it 0.35, 0.46, 0.42.
     // The target is 1.5.
     EXPECT_LT(slide, 0.012f) << "stick " << stick << ": " << slide * 100 << " cm";
-    EXPECT_LT(locked, 0.011f) << "stick " << stick << ": " << locked * 100 << " cm, locked";
+    EXPECT_LT(locked, 0.006f) << "stick " << stick << ": " << locked * 100 << " cm, locked";
   }
   // The meter sees sliding: a capsule pushed 10% faster than the animation drags the feet.
   std::size_t contacts = 0;
@@ -99,7 +99,7 @@ TEST(Character, PlantedFeetDoNotSlideAtAnySpeed) {
   EXPECT_GT(dragged, 0.03f);
   const float locked = foot_slide(0.7f, 1.1f, &contacts, true);
   // Foot locking holds them where the mover and the animation disagree (measured 8.3 cm free,
-  // 0.0 locked).
+  // 0.15 locked).
   EXPECT_LT(locked, 0.005f);
 }
 

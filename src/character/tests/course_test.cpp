@@ -40,14 +40,13 @@ TEST(Course, TheDefaultCourseMeetsItsTimingTargets) {
               "gap %.4f cm, %d frames, %d contacts\n",
               m->foot_slide_max_cm, m->foot_slide_steady_max_cm, m->time_to_90pct_run_s, m->stop_time_s, m->max_turn_rate_dps,
               m->response_latency_ms, m->capsule_pose_gap_cm, m->frames, m->contacts);
-  // Not met yet (issue 19's 1.5 cm): measured 47.9 cm over the course, 19.8 cm without
-  // transitions (with foot locking; 74.9 and 30.8 without). Walking and running keep their feet
-  // (Character.PlantedFeetDoNotSlideAtAnySpeed: under 1 cm), but starting from the idle's feet
-  // and stopping into them drags a planted foot from where the cycle has it to where the idle
-  // has it, further than foot locking holds (45 cm). Start and stop clips are the fix. Guarded
-  // here against getting worse.
-  EXPECT_LE(m->foot_slide_steady_max_cm, 21.0f);
-  EXPECT_LE(m->foot_slide_max_cm, 50.0f);
+  // Not met yet (issue 19's 1.5 cm): measured 4.48 cm over the course, 4.38 cm without
+  // transitions (47.9 and 19.8 before foot locking stepped, rolled over the toe and kept a held
+  // foot's heading; 74.9 and 30.8 without foot locking). What is left is the idle cross-fade
+  // dragging the animated feet over the ground as a stop ends (and the run's 180-degree arc):
+  // start and stop clips are the fix. Guarded here against getting worse.
+  EXPECT_LE(m->foot_slide_steady_max_cm, 5.0f);
+  EXPECT_LE(m->foot_slide_max_cm, 5.0f);
   EXPECT_GT(m->time_to_90pct_run_s, 0.0f);
   EXPECT_LE(m->time_to_90pct_run_s, 0.35f);
   EXPECT_GT(m->stop_time_s, 0.0f);
@@ -62,18 +61,14 @@ TEST(Course, TheDefaultCourseMeetsItsTimingTargets) {
 
 // The tuning course: a different drive (a diagonal push, a half stick, a 120-degree swerve).
 TEST(Course, TheTuningCourse) {
-  Course c;
-  c.samples = {{0.0f, vec2(0.0f)},         {0.5f, vec2(0.0f)},       {0.51f, vec2(0.7f, 0.7f)},
-               {2.5f, vec2(0.7f, 0.7f)},    {2.51f, vec2(0.0f)},      {3.5f, vec2(0.0f)},
-               {3.51f, vec2(0.0f, 0.6f)},   {5.0f, vec2(-0.5f, -0.3f)}, {6.5f, vec2(-0.5f, -0.3f)},
-               {6.51f, vec2(0.0f)},         {8.0f, vec2(0.0f)}};
-  auto m = run_course(course_setup(), c);
+  auto m = run_course(course_setup(), tuning_course());
   ASSERT_TRUE(m) << m.error().message();
   std::printf("tuning course: foot slide %.2f cm (steady %.2f), 90%% run %.3f s, stop %.3f s, turn %.1f dps, latency %.1f ms\n",
               m->foot_slide_max_cm, m->foot_slide_steady_max_cm, m->time_to_90pct_run_s, m->stop_time_s, m->max_turn_rate_dps,
               m->response_latency_ms);
   EXPECT_LE(m->response_latency_ms, 34.0f);
   EXPECT_LE(m->time_to_90pct_run_s, 0.35f);
+  EXPECT_LE(m->foot_slide_max_cm, 4.5f);  // measured 4.01 (12.4 before the stepping foot lock)
 }
 
 TEST(Course, BadSetupsAreErrors) {

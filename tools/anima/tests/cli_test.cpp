@@ -293,6 +293,45 @@ TEST(Cli, DemoRagdollFallsOntoTheStepsComesToRestAndGetsUp) {
   fs::remove_all(tmp);
 }
 
+// `anima demo character` on a short course from a file: what --json reports, and a bad course
+// reported by its JSON path with a non-zero exit.
+TEST(Cli, DemoCharacterRunsACourseFileAndReportsWhatItMeasured) {
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_character_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  {
+    std::ofstream f(tmp / "course.json");
+    f << R"({"samples": [{"t": 0, "stick": [0, 0]}, {"t": 0.5, "stick": [0, 0]}, {"t": 0.51, "stick": [0, 1]},
+                         {"t": 2.5, "stick": [0, 1]}, {"t": 2.51, "stick": [0, 0]}, {"t": 3.5, "stick": [0, 0]}]})";
+  }
+  const ToolRun r = run_anima("demo character --input " + quote((tmp / "course.json").string()) +
+                              " --size 160x90 --fps 15 --no-video --json --out " + quote(tmp.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"].get<int>(), 211);       // 3.5 s at 60 Hz, both ends
+  EXPECT_EQ(j["film_frames"].get<int>(), 53);   // every fourth
+  // From rest to full and back, on the way up the ramp (measured 0.333 s, 0.300 s, 33.3 ms).
+  EXPECT_GT(j["time_to_90pct_run_s"].get<double>(), 0.0);
+  EXPECT_LT(j["time_to_90pct_run_s"].get<double>(), 0.35);
+  EXPECT_GT(j["stop_time_s"].get<double>(), 0.0);
+  EXPECT_LT(j["stop_time_s"].get<double>(), 0.6);
+  EXPECT_LE(j["response_latency_ms"].get<double>(), 34.0);
+  EXPECT_GT(j["distance_m"].get<double>(), 5.0);
+  EXPECT_GT(j["highest_ground_m"].get<double>(), 0.2);  // up the ramp
+  for (const char* key : {"foot_slide_max_cm", "max_turn_rate_dps", "capsule_pose_gap_cm"}) EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(fs::exists(j["sheet"].get<std::string>()));
+  {
+    std::ofstream f(tmp / "bad.json");
+    f << R"({"samples": [{"t": 0, "stick": [0, 0]}, {"t": 1, "stick": [0, 2]}]})";
+  }
+  const ToolRun bad = run_anima("demo character --input " + quote((tmp / "bad.json").string()) + " --no-video --out " + quote(tmp.string()));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("bad.json: samples[1].stick:"), std::string::npos) << bad.err;
+  const ToolRun help = run_anima("demo character --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("--input"), std::string::npos);
+  fs::remove_all(tmp);
+}
+
 TEST(Cli, DemoIkKeepsTheFeetOnTheGroundAndLooksAtAndReachesForTheTarget) {
   const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ik_" + std::to_string(::getpid()));
   const ToolRun r = run_anima("demo ik --seconds 2 --size 320x180 --no-video --json --out " + quote(tmp.string()));

@@ -130,6 +130,8 @@ class Character {
   vec3 asked_velocity() const { return asked_; }
   const LocomotionOutput& locomotion() const { return out_; }
   const LocomotionState& locomotion_state() const { return state_; }
+  // Foot locking's state of the left and right foot (held, where, stepping), for debug views.
+  const std::array<FootLockState, 2>& foot_lock_state() const { return feet_; }
   const graph::GraphInstance& graph() const { return instance_; }
   graph::GraphInstance& graph() { return instance_; }
 

@@ -47,10 +47,16 @@ Status validate(const Course& course);
 // The built-in course: stand, a gentle push (walk), full push (run), a 180-degree turn, stop,
 // and a jump from standing; about 16 s.
 Course default_course();
+// The tuning course: a different drive (a diagonal push, a half stick, a 120-degree swerve),
+// 8 s. What the locomotion and foot-locking constants are looked at on, so that the default
+// course's figures are held out.
+Course tuning_course();
 
 struct CourseMetrics {
   float foot_slide_max_cm = 0.0f;
   float foot_slide_steady_max_cm = 0.0f;
+  float foot_slide_worst_t_s = 0.0f;  // when the worst contact began (of foot_slide_max_cm)
+  int foot_slide_worst_point = 0;     // which point: 0 left ankle, 1 left toe, 2 right ankle, 3 right toe
   float time_to_90pct_run_s = -1.0f;  // -1: the course never goes from rest to full
   float stop_time_s = -1.0f;          // -1: never from full to rest
   float max_turn_rate_dps = 0.0f;

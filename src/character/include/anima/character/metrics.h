@@ -21,13 +21,16 @@ class FootSlideMeter {
  public:
   static constexpr std::size_t kMaxPoints = 4;
   FootSlideMeter(std::span<const float> planted_heights_m, float height_tolerance_m = 0.005f);
-  // One frame: each point's position and the ground height under it (world space), in the order
-  // of the planted heights.
-  void add(std::span<const vec3> points, std::span<const float> ground_heights);
+  // One frame at time t: each point's position and the ground height under it (world space), in
+  // the order of the planted heights.
+  void add(std::span<const vec3> points, std::span<const float> ground_heights, float t = 0.0f);
   // Ends every contact (the next planted frame starts a new one): for meters that only look at
   // some stretches of time.
   void break_contacts() { in_contact_.fill(false); }
   float max_slide_m() const { return max_; }
+  // The worst contact: when it began and which point it was (the order of the planted heights).
+  float worst_start_s() const { return worst_start_; }
+  std::size_t worst_point() const { return worst_point_; }
   std::size_t contacts() const;
 
  private:
@@ -37,7 +40,9 @@ class FootSlideMeter {
   std::array<bool, kMaxPoints> in_contact_{};
   std::array<vec3, kMaxPoints> start_{};
   std::array<std::size_t, kMaxPoints> contacts_{};
-  float max_ = 0.0f;
+  std::array<float, kMaxPoints> start_t_{};
+  float max_ = 0.0f, worst_start_ = 0.0f;
+  std::size_t worst_point_ = 0;
 };
 
 }  // namespace anima::character
