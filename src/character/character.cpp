@@ -188,9 +188,10 @@ Status Character::update(float dt, const LocomotionInput& input, graph::Evaluati
     const std::size_t r = static_cast<std::size_t>(root_joint);
     runtime::SoaTransform& g = local_[r / runtime::kLanes];
     const std::size_t l = r % runtime::kLanes;
-    const Transform& rest = setup_->graph->skeleton().rest_pose()[r];
-    g.tx[l] = rest.translation.x;
-    g.tz[l] = rest.translation.z;
+    // On the capsule: x and z 0 (a rig authored off the origin, or whose hips sway, stands on
+    // it all the same).
+    g.tx[l] = 0.0f;
+    g.tz[l] = 0.0f;
     const quat q = mixer::remove_yaw(quat(g.qw[l], g.qx[l], g.qy[l], g.qz[l]));
     g.qx[l] = q.x, g.qy[l] = q.y, g.qz[l] = q.z, g.qw[l] = q.w;
   }

@@ -15,7 +15,7 @@ Status check(float v, float lo, float hi, const char* field) {
   if (!std::isfinite(v) || v < lo || v > hi)
     return make_error(std::string(field) + " must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "] (it is " +
                           std::to_string(v) + ")",
-                      "locomotion settings");
+                      field);
   return ok();
 }
 

@@ -176,6 +176,7 @@ TEST(Locomotion, SettingsAreCheckedByField) {
   auto e = validate(s);
   ASSERT_FALSE(e);
   EXPECT_NE(e.error().what.find("gait.run_exit"), std::string::npos);
+  EXPECT_EQ(e.error().where, "gait.run_exit");
   s = {};
   s.stick.turn_rate_dps = std::nanf("");
   EXPECT_FALSE(validate(s));

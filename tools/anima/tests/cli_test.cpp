@@ -332,6 +332,67 @@ TEST(Cli, DemoCharacterRunsACourseFileAndReportsWhatItMeasured) {
   fs::remove_all(tmp);
 }
 
+// `anima character check`: the pab rig described in files of its own (when the sample assets are
+// there), and descriptions with mistakes reported where they are.
+TEST(Cli, CharacterCheckLoadsADescriptionOrSaysWhereItIsWrong) {
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_character_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  auto write = [&](const char* name, const std::string& text) {
+    std::ofstream f(tmp / name);
+    f << text;
+  };
+  write("bad_key.json", R"({"mesh": "m.glb", "graph": "g.json", "ik": {"legz": {}}})");
+  ToolRun e = run_anima("character check " + quote((tmp / "bad_key.json").string()));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("bad_key.json: ik.legz: unknown key"), std::string::npos) << e.err;
+  write("no_mesh.json", R"({"mesh": "nobody.glb", "graph": "g.json"})");
+  e = run_anima("character check " + quote((tmp / "no_mesh.json").string()));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("nobody.glb"), std::string::npos) << e.err;
+  const ToolRun help = run_anima("character check --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.out.find("JSON path"), std::string::npos);
+  const auto pab = anima::test::asset("fbx/pab/skeleton.fbx");
+  if (!pab) {
+    fs::remove_all(tmp);
+    GTEST_SKIP() << anima::test::why_unavailable("fbx/pab/skeleton.fbx");
+  }
+  const fs::path dir = pab->parent_path();
+  write("pab.graph.json", R"({"parameters": [{"name": "speed", "type": "float"}],
+    "machines": [{"name": "m", "states": [{"name": "idle", "clip": "idle"},
+      {"name": "move", "blend1d": {"parameter": "speed", "samples": [{"clip": "walk", "x": 1.07}, {"clip": "jog", "x": 3.12}]}}],
+      "transitions": [{"from": "idle", "to": "move", "when": [{"parameter": "speed", "op": ">", "value": 0.05}]},
+                      {"from": "move", "to": "idle", "when": [{"parameter": "speed", "op": "<", "value": 0.05}]}]}],
+    "layers": [{"name": "base", "machine": "m"}]})");
+  const std::string legs = R"("ik": {"legs": {"left": ["LeftUpLeg", "LeftLeg", "LeftFoot", "LeftFootThumb1"],
+                                              "right": ["RightUpLeg", "RightLeg", "RightFoot", "RightFootThumb1"]}})";
+  const std::string head = R"({"name": "pab", "mesh": ")" + pab->string() + R"(", "root_joint": "Hips", "graph": "pab.graph.json",
+    "animations": [{"file": ")" + (dir / "walk.fbx").string() + R"(", "as": "walk"}, {"file": ")" + (dir / "jog.fbx").string() +
+                           R"(", "as": "jog"}, {"file": ")" + (dir / "crossarms.fbx").string() + R"(", "as": "idle"}],
+    "locomotion": {"walk_clip": "walk", "run_clip": "jog", "gait": {"walk_max_mps": 1.4}}, )";
+  write("pab.json", head + legs + "}");
+  const ToolRun r = run_anima("character check --json " + quote((tmp / "pab.json").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mesh"]["joints"].get<int>(), 67);
+  EXPECT_NEAR(j["mesh"]["unit_m"].get<double>(), 0.01, 1e-6);
+  EXPECT_EQ(j["clips"].size(), 4u);  // the mesh file's own take and the three named
+  EXPECT_NEAR(j["locomotion"]["walk_clip_mps"].get<double>(), 1.07, 0.02);
+  EXPECT_NEAR(j["locomotion"]["run_mps"].get<double>(), 3.12, 0.02);
+  EXPECT_EQ(j["ik"]["legs"]["left"][2], "LeftFoot");
+  EXPECT_NE(r.err.find("repaired"), std::string::npos);  // the importers' repairs, on stderr
+  const ToolRun text = run_anima("character check " + quote((tmp / "pab.json").string()));
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("left leg: LeftUpLeg > LeftLeg > LeftFoot > LeftFootThumb1"), std::string::npos) << text.out;
+  // A joint the mesh does not have, by its place in the description.
+  write("pab_bad_leg.json", head + R"("ik": {"legs": {"left": ["LeftUpLeg", "LeftLeg", "LeftAnkle", "LeftFootThumb1"],
+                                                      "right": ["RightUpLeg", "RightLeg", "RightFoot", "RightFootThumb1"]}}})");
+  e = run_anima("character check " + quote((tmp / "pab_bad_leg.json").string()));
+  EXPECT_EQ(e.exit_code, 1);
+  EXPECT_NE(e.err.find("pab_bad_leg.json: ik.legs.left[2]: no joint 'LeftAnkle'"), std::string::npos) << e.err;
+  fs::remove_all(tmp);
+}
+
 TEST(Cli, DemoIkKeepsTheFeetOnTheGroundAndLooksAtAndReachesForTheTarget) {
   const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ik_" + std::to_string(::getpid()));
   const ToolRun r = run_anima("demo ik --seconds 2 --size 320x180 --no-video --json --out " + quote(tmp.string()));

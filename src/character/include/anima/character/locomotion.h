@@ -65,8 +65,8 @@ struct LocomotionSettings {
   GaitSettings gait;
   JumpSettings jump;
 };
-// Checks every field: finite, in range, thresholds ordered. The Error names the field
-// ("gait.run_exit").
+// Checks every field: finite, in range, thresholds ordered. The Error's `where` is the field
+// ("gait.run_exit"), its `what` names it too.
 Status validate(const LocomotionSettings& settings);
 
 // Input of one frame. stick: x to the right, y forward, each in [-1, 1] (clamped to the unit
