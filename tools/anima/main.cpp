@@ -73,6 +73,7 @@ int main(int argc, char** argv) {
   anima::tool::add_ragdoll_verb(app);
   anima::tool::add_lipsync_verb(app);
   anima::tool::add_character_verb(app);
+  anima::tool::add_retarget_verb(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -42,5 +42,6 @@ void add_view_verb(CLI::App& app);
 void add_ragdoll_verb(CLI::App& app);
 void add_lipsync_verb(CLI::App& app);
 void add_character_verb(CLI::App& app);
+void add_retarget_verb(CLI::App& app);
 
 }  // namespace anima::tool

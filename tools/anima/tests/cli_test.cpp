@@ -393,6 +393,37 @@ TEST(Cli, CharacterCheckLoadsADescriptionOrSaysWhereItIsWrong) {
   fs::remove_all(tmp);
 }
 
+// `anima retarget`: the CMU capture onto the procedural humanoid, written as .anima and read back.
+TEST(Cli, RetargetWritesTheTargetWithTheClipAndWhatItMeasured) {
+  const auto cmu = anima::test::asset("bvh/01_01.bvh");
+  if (!cmu) GTEST_SKIP() << anima::test::why_unavailable("bvh/01_01.bvh");
+  const fs::path tmp = fs::temp_directory_path() / ("anima_cli_retarget_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  const ToolRun r = run_anima("retarget " + quote(cmu->string()) + " --to procedural --json --out " + quote((tmp / "cmu.anima").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["clips"].size(), 1u);
+  EXPECT_LT(j["clips"][0]["max_contact_drift_cm"].get<double>(), 2.0);
+  EXPECT_TRUE(j["clips"][0]["finite"].get<bool>());
+  EXPECT_EQ(j["source_bones"]["foot_l"], "LeftFoot");
+  EXPECT_EQ(j["target_bones"]["foot_l"], "foot_l");
+  auto back = anima::format::load_anima(tmp / "cmu.anima");
+  ASSERT_TRUE(back) << back.error().message();
+  EXPECT_FALSE(back->meshes.empty());  // the target's body, to render
+  EXPECT_GE(back->find_clip("Motion"), 0);
+  // A map naming a bone that does not exist.
+  {
+    std::ofstream f(tmp / "map.json");
+    f << R"({"source": {"tail": "Hips"}})";
+  }
+  const ToolRun bad = run_anima("retarget " + quote(cmu->string()) + " --to procedural --map " + quote((tmp / "map.json").string()) +
+                                " --out " + quote((tmp / "x.anima").string()));
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("unknown bone 'tail'"), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(tmp / "x.anima"));
+  fs::remove_all(tmp);
+}
+
 TEST(Cli, DemoIkKeepsTheFeetOnTheGroundAndLooksAtAndReachesForTheTarget) {
   const fs::path tmp = fs::temp_directory_path() / ("anima_cli_demo_ik_" + std::to_string(::getpid()));
   const ToolRun r = run_anima("demo ik --seconds 2 --size 320x180 --no-video --json --out " + quote(tmp.string()));
