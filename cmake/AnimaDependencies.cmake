@@ -53,6 +53,10 @@ if(ANIMA_WITH_BULLET)
   target_link_libraries(anima_bullet INTERFACE ${BULLET_LIBRARIES})
 endif()
 
+if(ANIMA_WITH_MESHOPT)
+  find_package(meshoptimizer REQUIRED)
+endif()
+
 if(ANIMA_WITH_LIPSYNC)
   pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
   pkg_check_modules(SAMPLERATE REQUIRED IMPORTED_TARGET samplerate)

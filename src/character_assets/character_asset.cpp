@@ -13,6 +13,9 @@
 #include "anima/offline/bind_clip.h"
 #include "anima/offline/pack_clip.h"
 #include "anima/offline/units.h"
+#if ANIMA_HAVE_MESH_LOD
+#include "anima/mesh_lod/mesh_lod.h"
+#endif
 
 namespace anima::character {
 
@@ -224,6 +227,28 @@ Result<std::unique_ptr<CharacterAsset>> CharacterAsset::load(const CharacterDesc
     if (d.lods[i].bone_depth > static_cast<int>(sk.depth()))
       return fail("bone_depth " + std::to_string(d.lods[i].bone_depth) + " is deeper than the skeleton (" + std::to_string(sk.depth()) + ")",
                   "lods[" + std::to_string(i) + "].bone_depth");
+  // Levels of detail: the meshes simplified per level.
+  for (std::size_t i = 0; i < d.lods.size(); ++i) {
+#if ANIMA_HAVE_MESH_LOD
+    std::vector<SkinnedMesh> level;
+    for (const SkinnedMesh& m : c->mesh_.meshes) {
+      if (d.lods[i].triangle_ratio >= 1.0f) {
+        level.push_back(m);
+        continue;
+      }
+      mesh_lod::LodOptions o;
+      o.triangle_ratio = d.lods[i].triangle_ratio;
+      o.max_error = 0.05f;  // of the mesh's extent: a bound the ratio reaches first at any sensible distance
+      auto lod = mesh_lod::simplify(m, sk.joint_count(), o);
+      if (!lod) return fail(lod.error().what + " (mesh '" + m.name + "')", "lods[" + std::to_string(i) + "].triangle_ratio");
+      level.push_back(std::move(lod->mesh));
+    }
+    c->lod_meshes_.push_back(std::move(level));
+    c->lod_heights_.push_back(d.lods[i].screen_height);
+#else
+    return fail("this build has no mesh LODs (ANIMA_WITH_MESHOPT off)", "lods");
+#endif
+  }
   // The Character's own checks (settings the measured speeds may break).
   {
     struct StandStill final : Mover {

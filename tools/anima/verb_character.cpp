@@ -44,9 +44,14 @@ nlohmann::ordered_json to_json(const character::CharacterAsset& c) {
   nlohmann::ordered_json look = nlohmann::ordered_json::array();
   for (int j : c.look_at_chain()) look.push_back(c.skeleton().name(static_cast<std::size_t>(j)));
   nlohmann::ordered_json lods = nlohmann::ordered_json::array();
-  for (const character::LodDesc& l : d.lods)
-    lods.push_back({{"screen_height", r3(l.screen_height)}, {"triangle_ratio", r3(l.triangle_ratio)}, {"bone_depth", l.bone_depth},
-                    {"update_every", l.update_every}});
+  for (std::size_t i = 0; i < d.lods.size(); ++i) {
+    const character::LodDesc& l = d.lods[i];
+    std::size_t lod_triangles = 0;
+    if (i < c.lod_meshes().size())
+      for (const SkinnedMesh& m : c.lod_meshes()[i]) lod_triangles += m.triangle_count();
+    lods.push_back({{"screen_height", r3(l.screen_height)}, {"triangle_ratio", r3(l.triangle_ratio)}, {"triangles", lod_triangles},
+                    {"bone_depth", l.bone_depth}, {"update_every", l.update_every}});
+  }
   return {{"name", d.name},
           {"mesh", {{"file", d.mesh.string()},
                     {"unit_m", c.source_unit_m()},
@@ -118,9 +123,10 @@ void print_text(const character::CharacterAsset& c) {
   if (!j["face"].is_null()) std::printf("face: mesh '%s'\n", j["face"].get<std::string>().c_str());
   for (const auto& lod : j["lods"]) {
     const int depth = lod["bone_depth"].get<int>();
-    std::printf("lod: from %.2f of the screen, %.0f%% of the triangles, %s, every %d frame%s\n", lod["screen_height"].get<double>(),
-                100.0 * lod["triangle_ratio"].get<double>(), depth < 0 ? "all bones" : ("bones to depth " + std::to_string(depth)).c_str(),
-                lod["update_every"].get<int>(), lod["update_every"].get<int>() == 1 ? "" : "s");
+    std::printf("lod: from %.2f of the screen, %zu triangles (%.0f%% asked), %s, every %d frame%s\n", lod["screen_height"].get<double>(),
+                lod["triangles"].get<std::size_t>(), 100.0 * lod["triangle_ratio"].get<double>(),
+                depth < 0 ? "all bones" : ("bones to depth " + std::to_string(depth)).c_str(), lod["update_every"].get<int>(),
+                lod["update_every"].get<int>() == 1 ? "" : "s");
   }
 }
 

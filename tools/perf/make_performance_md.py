@@ -42,6 +42,12 @@ FAMILIES = [
      "it), sampled, blended and put to model space without the graph. rig 0 = procedural humanoid "
      "(27 joints), 1 = pab (67 joints). Real time; threads over TBB. The overhead table below divides "
      "the two."),
+    ("Levels of detail", r"^BM_lod_", ["us_per_mesh", "vertices", "triangles", "ms_per_frame", "characters_per_ms"],
+     "BM_lod_skinning: mesh 0 = the procedural humanoid's body, 1 = CesiumMan; level 0 = the full mesh, 1 and 2 = "
+     "meshoptimizer LODs of 1/2 and 1/4 of the triangles (borders locked, compacted), skinned (positions + normals, "
+     "best path). BM_lod_update_rate_1000: 1,000 procedural characters walking, each updated every `every` frames "
+     "(staggered) and the others interpolated between their last two updates; ik 1 = with foot locking (what a near "
+     "character runs). One core, real time."),
     ("Stages and batches", r"^BM_pipeline_(stage|batch)/", ["characters_per_ms"],
      "pipeline_batch: 1,000 characters over TBB (threads 0 = all cores), real time."),
     ("Skinning (positions + normals)", r"^BM_skinning(_dq)?/", ["items_per_second"],

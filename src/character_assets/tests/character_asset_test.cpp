@@ -101,6 +101,21 @@ TEST(CharacterAsset, TheProceduralHumanoidLoadsFromFilesAndRuns) {
   EXPECT_LT(m->capsule_pose_gap_cm, 0.01f);
 }
 
+TEST(CharacterAsset, LevelsOfDetailSimplifyTheMeshes) {
+  const auto owned = write_procedural(R"(, "lods": [{"screen_height": 0.4}, {"screen_height": 0.1, "triangle_ratio": 0.25, "update_every": 2}])");
+  auto type = CharacterAsset::load_file(owned->description);
+  ASSERT_TRUE(type) << type.error().message();
+  const CharacterAsset& c = **type;
+  ASSERT_EQ(c.lod_meshes().size(), 2u);
+  ASSERT_EQ(c.lod_screen_heights().size(), 2u);
+  const std::size_t full = c.mesh().meshes[0].triangle_count();
+  EXPECT_EQ(c.lod_meshes()[0][0].triangle_count(), full);
+  const std::size_t far = c.lod_meshes()[1][0].triangle_count();
+  EXPECT_LT(far, full * 0.27);
+  EXPECT_GT(far, full * 0.2);
+  EXPECT_LT(c.lod_meshes()[1][0].vertex_count(), c.mesh().meshes[0].vertex_count() / 2);
+}
+
 TEST(CharacterAsset, NamesTheFilesDoNotHaveAreReportedByField) {
   struct Case {
     const char* extra;  // appended to the description

@@ -60,6 +60,11 @@ class CharacterAsset {
   const std::array<int, 4>& foot_points() const { return foot_points_; }
   const std::vector<int>& look_at_chain() const { return look_at_; }
   int face_mesh() const { return face_mesh_; }  // -1: none
+  // Levels of detail from the description's "lods": per level, every mesh simplified to the
+  // level's triangle_ratio (mesh_lod; level 0 too when its ratio is below 1), and the selector
+  // over their screen heights. Empty without "lods".
+  const std::vector<std::vector<SkinnedMesh>>& lod_meshes() const { return lod_meshes_; }
+  const std::vector<float>& lod_screen_heights() const { return lod_heights_; }
   // What the importers repaired on the way ("FILE: repaired: WHAT", one each).
   const std::vector<std::string>& repairs() const { return repairs_; }
 
@@ -77,6 +82,8 @@ class CharacterAsset {
   std::array<int, 4> foot_points_{-1, -1, -1, -1};
   std::vector<int> look_at_;
   int face_mesh_ = -1;
+  std::vector<std::vector<SkinnedMesh>> lod_meshes_;
+  std::vector<float> lod_heights_;
   std::vector<std::string> repairs_;
 };
 
