@@ -122,6 +122,11 @@ Result<Character> Character::create(const CharacterSetup& setup, Mover& mover, f
                       "max_slope in [0, pi/2]",
                       "character::Character");
   c.pelvis_ = fp.pelvis >= 0 ? fp.pelvis : g.clips().root_joint();
+  const LookAtSettings& la = setup.look_at;
+  if (la.chain_size > la.chain.size()) return make_error("look_at.chain_size is more than the chain holds", "character::Character");
+  for (std::size_t i = 0; i < la.chain_size; ++i)
+    if (la.chain[i].joint < 0 || la.chain[i].joint >= static_cast<int>(n))
+      return make_error("a look_at joint is not a joint of the skeleton", "character::Character");
   if (fp.pelvis >= static_cast<int>(n)) return make_error("foot_placement.pelvis is not a joint of the skeleton", "character::Character");
   c.placement_.time_constant = fp.time_constant_s;
   c.last_feet_y_ = mover.feet().y;
@@ -203,8 +208,14 @@ Status Character::update(float dt, const LocomotionInput& input, graph::Evaluati
   const FootPlacementSettings& fp = setup_->foot_placement;
   const bool place = fp.enabled && has_legs && setup_->ground && pelvis_ >= 0;
   const bool lock = setup_->foot_lock.enabled && has_legs;
+  const LookAtSettings& la = setup_->look_at;
+  if (la.chain_size > 0) {
+    const float rate = la.fade_s > 0.0f ? dt / la.fade_s : 1.0f;
+    look_weight_ = look_goal_ > look_weight_ ? std::min(look_goal_, look_weight_ + rate) : std::max(look_goal_, look_weight_ - rate);
+  }
+  const bool look = la.chain_size > 0 && look_weight_ > 0.0f;
   const float feet_y = mover_->feet().y;
-  if (place || lock) {
+  if (place || lock || look) {
     ANIMA_CHECK(runtime::from_soa(local_, local_aos_));
     ik::Pose pose{&sk, local_aos_, model_, root};
     if (place) {
@@ -238,6 +249,21 @@ Status Character::update(float dt, const LocomotionInput& input, graph::Evaluati
     if (lock) {
       const vec3 forward = glm::angleAxis(yaw_, vec3(0.0f, 1.0f, 0.0f)) * vec3(0.0f, 0.0f, 1.0f);
       ANIMA_CHECK(lock_feet(pose, setup_->legs, setup_->ground, setup_->foot_lock, feet_, forward, dt));
+    }
+    if (look) {
+      ik::AimRequest aim;
+      aim.chain = std::span<const ik::AimJoint>(la.chain.data(), la.chain_size);
+      aim.target = look_target_;
+      aim.aim_axis = la.aim_axis;
+      aim.up_axis = la.up_axis;
+      aim.offset = la.offset;
+      aim.min_yaw = -la.max_yaw;
+      aim.max_yaw = la.max_yaw;
+      aim.min_pitch = -la.max_pitch_down;
+      aim.max_pitch = la.max_pitch_up;
+      aim.weight = look_weight_;
+      ANIMA_TRY(const ik::AimResult aimed, ik::solve_aim(pose, aim));
+      (void)aimed;
     }
     ANIMA_CHECK(runtime::to_soa(local_aos_, local_));
   }

@@ -209,11 +209,21 @@ Result<std::unique_ptr<CharacterAsset>> CharacterAsset::load(const CharacterDesc
   if (!d.pelvis.empty()) {
     ANIMA_TRY(s.foot_placement.pelvis, joint(d.pelvis, "ik.pelvis"));
   }
-  if (d.look_at)
+  if (d.look_at) {
+    LookAtSettings& la = s.look_at;
     for (std::size_t i = 0; i < d.look_at->chain.size(); ++i) {
       ANIMA_TRY(const int j, joint(d.look_at->chain[i].joint, "ik.look_at.chain[" + std::to_string(i) + "].joint"));
       c->look_at_.push_back(j);
+      la.chain[i] = ik::AimJoint{j, d.look_at->chain[i].share};
     }
+    la.chain_size = d.look_at->chain.size();
+    la.aim_axis = glm::normalize(d.look_at->aim_axis);
+    la.up_axis = glm::normalize(d.look_at->up_axis);
+    la.offset = d.look_at->offset;
+    la.max_yaw = d.look_at->max_yaw_deg / 57.2957795f;
+    la.max_pitch_up = d.look_at->max_pitch_up_deg / 57.2957795f;
+    la.max_pitch_down = d.look_at->max_pitch_down_deg / 57.2957795f;
+  }
   if (d.face) {
     for (std::size_t m = 0; m < c->mesh_.meshes.size(); ++m)
       if (c->mesh_.meshes[m].name == d.face->mesh) c->face_mesh_ = static_cast<int>(m);

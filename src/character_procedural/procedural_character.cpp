@@ -69,6 +69,19 @@ Result<std::unique_ptr<ProceduralCharacter>> ProceduralCharacter::create(const p
   s.walk_clip_mps = c->walk_.speed_mps;
   s.locomotion.gait.run_mps = c->run_.speed_mps;
   s.locomotion.gait.walk_max_mps = c->walk_.speed_mps;
+  // Look-at spread over the spine as the IK demo does (the head finishes the turn), from between
+  // the eyes.
+  {
+    const char* names[] = {"spine", "chest", "neck", "head"};
+    const float shares[] = {0.1f, 0.15f, 0.3f, 0.45f};
+    for (std::size_t k = 0; k < 4; ++k) s.look_at.chain[k] = ik::AimJoint{sk.find(names[k]), shares[k]};
+    s.look_at.chain_size = 4;
+    std::vector<mat4> rest(sk.joint_count());
+    ANIMA_CHECK(skeleton::local_to_model(sk, sk.rest_pose(), rest));
+    const float head_length = glm::length(vec3(rest[static_cast<std::size_t>(sk.find("head_end"))][3]) -
+                                          vec3(rest[static_cast<std::size_t>(sk.find("head"))][3]));
+    s.look_at.offset = vec3(0.0f, 0.5f * head_length, 0.45f * head_length);
+  }
   ANIMA_TRY(s.legs, legs_by_name(sk, {"upper_leg_l", "lower_leg_l", "foot_l", "toe_l"},
                                  {"upper_leg_r", "lower_leg_r", "foot_r", "toe_r"}));
   const char* names[] = {"foot_l", "toe_l", "foot_r", "toe_r"};

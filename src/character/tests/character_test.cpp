@@ -4,6 +4,8 @@
 
 #include <array>
 #include <cmath>
+#include <algorithm>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -187,6 +189,45 @@ TEST(Character, FootPlacementPutsTheFeetOnASlope) {
   // The animation's feet, made on flat ground, go 4.0 cm into the slope ahead; placed, 0.14 cm.
   EXPECT_GT(flat_feet.deepest_cm, 3.0f);
   EXPECT_LT(placed.deepest_cm, 0.3f);
+}
+
+// Look-at: standing, a target up and to the left; the head's aim (from between the eyes) turns
+// onto it after the fade, and a target behind is held at the yaw limit.
+TEST(Character, LooksAtATargetWithinItsLimits) {
+  const Fixture& f = fixture();
+  auto r = std::make_unique<Sim>();
+  Character& c = r->character;
+  const LookAtSettings& la = f.setup.look_at;
+  ASSERT_EQ(la.chain_size, 4u);
+  const std::size_t head = static_cast<std::size_t>(la.chain[3].joint);
+  auto aim_error_deg = [&](const vec3& target) {
+    const mat4& m = c.model()[head];
+    const vec3 eyes = vec3(m * vec4(la.offset, 1.0f));
+    const vec3 forward = glm::normalize(glm::mat3(m) * la.aim_axis);
+    return std::acos(std::clamp(glm::dot(forward, glm::normalize(target - eyes)), -1.0f, 1.0f)) * 180.0f / kPi;
+  };
+  LocomotionInput still;
+  for (int k = 0; k < 10; ++k) ASSERT_TRUE(c.update(kDt, still, r->scratch));
+  const vec3 left_up(1.5f, 2.0f, 1.5f);  // 45 degrees to the left, above the eyes
+  const float before = aim_error_deg(left_up);
+  c.look_at(left_up);
+  ASSERT_TRUE(c.update(kDt, still, r->scratch));
+  EXPECT_NEAR(c.look_weight(), kDt / la.fade_s, 1e-4f);  // fading in
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(c.update(kDt, still, r->scratch));
+  EXPECT_FLOAT_EQ(c.look_weight(), 1.0f);
+  const float after = aim_error_deg(left_up);
+  std::printf("look-at: %.1f deg off before, %.3f after\n", before, after);
+  EXPECT_GT(before, 30.0f);
+  EXPECT_LT(after, 0.5f);
+  // Behind: the head stops at the yaw limit (75 degrees), the target 180 away: 105 degrees off.
+  const vec3 behind(0.0f, 1.6f, -3.0f);
+  c.look_at(behind);
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(c.update(kDt, still, r->scratch));
+  EXPECT_NEAR(aim_error_deg(behind), 180.0f - la.max_yaw * 180.0f / kPi, 3.0f);
+  // Weight 0: back to looking ahead.
+  c.look_at(behind, 0.0f);
+  for (int k = 0; k < 30; ++k) ASSERT_TRUE(c.update(kDt, still, r->scratch));
+  EXPECT_FLOAT_EQ(c.look_weight(), 0.0f);
 }
 
 TEST(Character, BadCallsAreErrors) {

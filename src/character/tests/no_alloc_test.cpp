@@ -53,6 +53,9 @@ TEST(CharacterNoAlloc, UpdateDoesNotAllocate) {
     heights[k] = 0.05f * std::sin(0.3f * static_cast<float>(k % 81)) * std::cos(0.2f * static_cast<float>(k / 81));
   const auto ground = ik::HeightfieldGround::create(81, 81, vec2(-20.0f), 0.5f, heights).value();
   setup.ground = &ground;
+  setup.look_at.chain[0] = ik::AimJoint{sk.find("neck"), 0.4f};
+  setup.look_at.chain[1] = ik::AimJoint{sk.find("head"), 0.6f};
+  setup.look_at.chain_size = 2;
   GroundMover mover(&ground, vec3(0.0f));
   auto character = Character::create(setup, mover).value();
   auto scratch = graph::EvaluationScratch::for_graph(g);
@@ -62,6 +65,7 @@ TEST(CharacterNoAlloc, UpdateDoesNotAllocate) {
     LocomotionInput in;
     in.stick = vec2(std::sin(f * 0.01f), std::cos(f * 0.013f));
     in.jump = f % 150 < 5;
+    character.look_at(vec3(3.0f * std::sin(f * 0.02f), 1.6f, 3.0f), f % 200 < 150 ? 1.0f : 0.0f);
     ASSERT_TRUE(character.update(1.0f / 60.0f, in, scratch));
     events += character.graph().events().size();
     changes += character.graph().state_changes().size();

@@ -62,7 +62,8 @@ std::unique_ptr<ProceduralFiles> write_procedural(const std::string& extra = "")
     "animations": [{"file": "stroll.anima", "as": "stroll"}],
     "graph": "humanoid.graph.json",
     "locomotion": {"walk_clip": "stroll", "run_clip": "run"},
-    "ik": {"legs": {"left": ["upper_leg_l", "lower_leg_l", "foot_l", "toe_l"], "right": ["upper_leg_r", "lower_leg_r", "foot_r", "toe_r"]}})" +
+    "ik": {"legs": {"left": ["upper_leg_l", "lower_leg_l", "foot_l", "toe_l"], "right": ["upper_leg_r", "lower_leg_r", "foot_r", "toe_r"]},
+           "look_at": {"chain": [{"joint": "neck", "share": 0.4}, {"joint": "head", "share": 0.6}], "max_yaw_deg": 60}})" +
                            extra + "}");
   return owned;
 }
@@ -89,6 +90,9 @@ TEST(CharacterAsset, TheProceduralHumanoidLoadsFromFilesAndRuns) {
   EXPECT_NEAR(c.setup().locomotion.gait.run_mps, files.run_mps, 0.01f * files.run_mps);
   EXPECT_EQ(c.setup().legs[0].ankle, c.skeleton().find("foot_l"));
   EXPECT_EQ(c.foot_points()[3], c.skeleton().find("toe_r"));
+  ASSERT_EQ(c.setup().look_at.chain_size, 2u);
+  EXPECT_EQ(c.setup().look_at.chain[1].joint, c.skeleton().find("head"));
+  EXPECT_NEAR(c.setup().look_at.max_yaw, 60.0f * 3.14159265f / 180.0f, 1e-5f);
   // It drives: the built-in course's timings hold on the loaded type as on the built-in one.
   CourseSetup run;
   run.character = &c.setup();

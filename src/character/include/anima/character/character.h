@@ -4,7 +4,7 @@
 //         -> graph parameters -> advance -> evaluate (the local pose)
 //         -> root motion -> the mover (capsule) -> the character's world transform
 //         -> world-space joint matrices -> foot placement (feet onto the ground under them)
-//         -> foot locking (planted feet held by leg IK).
+//         -> foot locking (planted feet held by leg IK) -> look-at (the head toward a target).
 // The velocity is the animation's (root motion), so the feet do not slide; the mover (a physics
 // capsule, or GroundMover without physics) decides where the character ends up, and the pose
 // follows it where the world blocks the motion. The facing is the locomotion's heading (turns
@@ -20,6 +20,7 @@
 // radians from the facing to the stick), "turn_in_place" (bool), "pivot" (bool), "jump"
 // (trigger, at the press: the anticipation plays), "lift_off" (trigger), "grounded" (bool).
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -86,6 +87,17 @@ struct FootPlacementSettings {
   float air_fade_s = 0.1f;       // fades out over this when the mover leaves the ground, in when it lands
 };
 
+// Look-at (ik::solve_aim) after the feet: the chain (ancestors first, the head last; shares of
+// the turn) turns the head's aim axis toward the target set with Character::look_at, within the
+// limits, faded in and out over fade_s.
+struct LookAtSettings {
+  std::array<ik::AimJoint, ik::kMaxAimJoints> chain{};
+  std::size_t chain_size = 0;  // 0: no look-at
+  vec3 aim_axis{0.0f, 0.0f, 1.0f}, up_axis{0.0f, 1.0f, 0.0f}, offset{0.0f};  // in the head's frame
+  float max_yaw = 1.3089969f, max_pitch_up = 0.6981317f, max_pitch_down = 1.0471976f;  // 75, 40, 60 degrees
+  float fade_s = 0.3f;
+};
+
 struct CharacterSetup {
   const graph::Graph* graph = nullptr;  // borrowed; its clips and skeleton too
   LocomotionSettings locomotion;
@@ -101,6 +113,7 @@ struct CharacterSetup {
   std::array<FootLockLeg, 2> legs{};
   FootLockSettings foot_lock;
   FootPlacementSettings foot_placement;
+  LookAtSettings look_at;
   const ik::Ground* ground = nullptr;
 };
 
@@ -116,6 +129,14 @@ class Character {
 
   // One frame of dt seconds (finite, > 0). The scratch must be for the setup's graph.
   Status update(float dt, const LocomotionInput& input, graph::EvaluationScratch& scratch);
+
+  // Where to look (world space), from the next update on; weight 0 looks ahead again (both fade
+  // over the setup's look_at.fade_s).
+  void look_at(const vec3& target, float weight = 1.0f) {
+    look_target_ = target;
+    look_goal_ = weight;
+  }
+  float look_weight() const { return look_weight_; }
 
   // Joint matrices in world space after the last update (or the rest pose at the start).
   std::span<const mat4> model() const { return model_; }
@@ -157,6 +178,8 @@ class Character {
   float placement_weight_ = 1.0f;
   float last_feet_y_ = 0.0f;
   int pelvis_ = -1;
+  vec3 look_target_{0.0f};
+  float look_goal_ = 0.0f, look_weight_ = 0.0f;
 };
 
 }  // namespace anima::character
