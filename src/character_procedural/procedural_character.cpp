@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "anima/offline/mirror_clip.h"
 #include "anima/offline/pack_clip.h"
 
 namespace anima::character {
@@ -55,6 +56,9 @@ Result<std::unique_ptr<ProceduralCharacter>> ProceduralCharacter::create(const p
   ANIMA_TRY(c->run_p_, offline::pack_clip(c->run_.clip, sk));
   ANIMA_TRY(c->start_p_, offline::pack_clip(start, sk));
   ANIMA_TRY(c->stop_p_, offline::pack_clip(stop, sk));
+  // The stop on the other foot (the left heel planted), mirrored from the right one.
+  ANIMA_TRY(Clip stop_l, offline::mirror_clip(stop, sk, offline::mirror_partners(sk)));
+  ANIMA_TRY(c->stop_l_p_, offline::pack_clip(stop_l, sk));
   ANIMA_TRY(graph::ClipSet set, graph::ClipSet::create(sk, 0));
   c->clips_ = std::make_unique<graph::ClipSet>(std::move(set));
   ANIMA_CHECK(c->clips_->add("idle", c->idle_p_));
@@ -62,6 +66,7 @@ Result<std::unique_ptr<ProceduralCharacter>> ProceduralCharacter::create(const p
   ANIMA_CHECK(c->clips_->add("run", c->run_p_));
   ANIMA_CHECK(c->clips_->add("walk_start", c->start_p_));
   ANIMA_CHECK(c->clips_->add("walk_stop", c->stop_p_));
+  ANIMA_CHECK(c->clips_->add("walk_stop_l", c->stop_l_p_));
   ANIMA_TRY(graph::Graph g, graph::compile_graph(locomotion_graph_desc(c->walk_.speed_mps, c->run_.speed_mps), *c->clips_));
   c->graph_ = std::make_unique<graph::Graph>(std::move(g));
   CharacterSetup& s = c->setup_;

@@ -11,6 +11,8 @@
 
 #include "anima/character/character.h"
 #include "anima/character/metrics.h"
+#include "anima/runtime/soa.h"
+#include "anima/skeleton/skeleton.h"
 #include "character_fixture.h"
 
 namespace anima::character {
@@ -228,6 +230,40 @@ TEST(Character, LooksAtATargetWithinItsLimits) {
   c.look_at(behind, 0.0f);
   for (int k = 0; k < 30; ++k) ASSERT_TRUE(c.update(kDt, still, r->scratch));
   EXPECT_FLOAT_EQ(c.look_weight(), 0.0f);
+}
+
+// The procedural set's stop on the left foot (mirrored from the right one): once its heel pivot
+// is done (the first third), its left ankle stays put while the right foot steps up beside it,
+// as the right stop's right ankle does.
+TEST(Character, TheMirroredStopPlantsTheLeftHeel) {
+  const Fixture& f = fixture();
+  const graph::ClipSet& clips = f.graph->clips();
+  const Skeleton& sk = f.skeleton;
+  auto drift = [&](const char* clip, const char* foot) {
+    const auto id = clips.find(clip);
+    EXPECT_TRUE(id.has_value()) << clip;
+    if (!id) return 1.0f;
+    std::vector<runtime::SoaTransform> soa(clips.rest_soa().size());
+    std::vector<Transform> local(sk.joint_count());
+    std::vector<mat4> model(sk.joint_count());
+    const float d = clips[*id].duration_s;
+    vec3 last(0.0f);
+    float worst = 0.0f;
+    for (int k = 60; k >= 20; --k) {
+      EXPECT_TRUE(clips.sample(*id, d * static_cast<float>(k) / 60.0f, nullptr, soa));
+      EXPECT_TRUE(runtime::from_soa(soa, local));
+      EXPECT_TRUE(skeleton::local_to_model(sk, local, model));
+      const vec3 a(model[static_cast<std::size_t>(sk.find(foot))][3]);
+      if (k == 60) last = a;
+      worst = std::max(worst, glm::length(a - last));
+    }
+    return worst;
+  };
+  const float right = drift("walk_stop", "foot_r"), left = drift("walk_stop_l", "foot_l");
+  std::printf("stops: right ankle %.2f mm, left ankle %.2f mm\n", 1000.0f * right, 1000.0f * left);
+  EXPECT_LT(right, 0.003f);
+  EXPECT_LT(left, 0.003f);
+  EXPECT_NEAR(left, right, 0.0005f);
 }
 
 TEST(Character, BadCallsAreErrors) {

@@ -1,6 +1,7 @@
 #pragma once
 // The procedural humanoid as a character type, ready to drive: its skeleton, its clips packed
-// (idle: the rest pose; walk and run cycles; the walk's start and stop), the clip set, the
+// (idle: standing as the start begins; walk and run cycles; the walk's start, its stop on the
+// right foot and, mirrored, on the left: "walk_stop", "walk_stop_l"), the clip set, the
 // locomotion graph (idle, and a walk/run blend space on "speed" played at "walk_rate"), and a
 // CharacterSetup with the legs for foot locking. What the examples, the tests and the demos
 // drive; needs no asset file. Its own module because packing clips is offline work.
@@ -46,7 +47,7 @@ class ProceduralCharacter {
   ProceduralCharacter() = default;
   Skeleton skeleton_;
   procedural::LocomotionCycle walk_, run_;
-  PackedClip idle_p_, walk_p_, run_p_, start_p_, stop_p_;
+  PackedClip idle_p_, walk_p_, run_p_, start_p_, stop_p_, stop_l_p_;
   std::unique_ptr<graph::ClipSet> clips_;
   std::unique_ptr<graph::Graph> graph_;
   CharacterSetup setup_;
