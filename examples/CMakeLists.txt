@@ -6,7 +6,7 @@ if(NOT TARGET anima::runtime)  # on their own: find the installed package
   project(anima_examples LANGUAGES CXX)
   set(CMAKE_CXX_STANDARD 20)
   set(CMAKE_CXX_STANDARD_REQUIRED ON)
-  find_package(anima CONFIG REQUIRED COMPONENTS runtime mixer graph character character_procedural format offline procedural ik)
+  find_package(anima CONFIG REQUIRED COMPONENTS runtime mixer graph character character_procedural format offline procedural ik retarget)
   set(anima_examples_standalone ON)
 else()
   set(anima_WITH_BULLET ${ANIMA_WITH_BULLET})
@@ -31,8 +31,11 @@ target_link_libraries(anima_example_animation_graph PRIVATE anima::graph anima::
 # A character driven by a stick over the built-in course, with what a player would notice.
 add_executable(anima_example_character_locomotion character_locomotion.cpp)
 target_link_libraries(anima_example_character_locomotion PRIVATE anima::character anima::character_procedural)
+# A run retargeted onto a smaller humanoid with other joint names.
+add_executable(anima_example_retarget_clip retarget_clip.cpp)
+target_link_libraries(anima_example_retarget_clip PRIVATE anima::retarget anima::procedural)
 set(anima_examples anima_example_play_anima anima_example_make_sample_anima anima_example_blend_layers
-    anima_example_ik_feet_look_at anima_example_animation_graph anima_example_character_locomotion)
+    anima_example_ik_feet_look_at anima_example_animation_graph anima_example_character_locomotion anima_example_retarget_clip)
 if(anima_WITH_BULLET)  # a ragdoll on Bullet
   add_executable(anima_example_ragdoll ragdoll.cpp)
   target_link_libraries(anima_example_ragdoll PRIVATE anima::physics_bullet anima::physics anima::procedural)
@@ -65,6 +68,7 @@ add_test(NAME Examples.BlendLayers COMMAND anima_example_blend_layers)
 add_test(NAME Examples.IkFeetLookAt COMMAND anima_example_ik_feet_look_at)
 add_test(NAME Examples.AnimationGraph COMMAND anima_example_animation_graph)
 add_test(NAME Examples.CharacterLocomotion COMMAND anima_example_character_locomotion)
+add_test(NAME Examples.RetargetClip COMMAND anima_example_retarget_clip)
 if(TARGET anima_example_ragdoll)
   add_test(NAME Examples.Ragdoll COMMAND anima_example_ragdoll)
 endif()
