@@ -221,7 +221,7 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
         if (!down && start >= 0) {
           if (f - start >= 3) {
             Contact c{side, start, f - 1, t_ankle[static_cast<std::size_t>(2 * start + side)]};
-            c.hold.y = t_ground + planted[side];
+            c.hold.y = t_ground + planted[side];  // on the ground
             contacts.push_back(c);
           }
           start = -1;
@@ -232,20 +232,58 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
   // contact; the foot keeps its retargeted world rotation.
   const int blend = std::max(1, static_cast<int>(std::lround(o.contact_blend_s / dt)));
   std::vector<Transform> local_buf(tn);
+  // Leg lengths (target, metres), for the pelvis drop a held foot may need.
+  float leg_len[2];
+  for (int side = 0; side < 2; ++side) {
+    const Bone up = side == 0 ? Bone::kUpperLegL : Bone::kUpperLegR, knee = side == 0 ? Bone::kLowerLegL : Bone::kLowerLegR,
+               foot = side == 0 ? Bone::kFootL : Bone::kFootR;
+    leg_len[side] = (glm::length(tp[static_cast<std::size_t>(tm[knee])] - tp[static_cast<std::size_t>(tm[up])]) +
+                     glm::length(tp[static_cast<std::size_t>(tm[foot])] - tp[static_cast<std::size_t>(tm[knee])])) * tu;
+  }
+  float max_drop = 0.0f;
   for (int f = 0; f < frames && !contacts.empty(); ++f) {
     Transform* local = &out[static_cast<std::size_t>(f) * tn];
     bool touched = false;
-    for (int side = 0; side < 2; ++side) {
-      float w = 0.0f;
-      vec3 hold(0.0f);
+    std::array<float, 2> weight{0.0f, 0.0f};
+    std::array<vec3, 2> holds{};
+    for (int side = 0; side < 2; ++side)
       for (const Contact& c : contacts) {
         if (c.side != side) continue;
         float cw = 0.0f;
         if (f >= c.first && f <= c.last) cw = 1.0f;
         else if (f < c.first && f >= c.first - blend) cw = 1.0f - static_cast<float>(c.first - f) / static_cast<float>(blend + 1);
         else if (f > c.last && f <= c.last + blend) cw = 1.0f - static_cast<float>(f - c.last) / static_cast<float>(blend + 1);
-        if (cw > w) w = cw, hold = c.hold;
+        if (cw > weight[static_cast<std::size_t>(side)]) weight[static_cast<std::size_t>(side)] = cw, holds[static_cast<std::size_t>(side)] = c.hold;
       }
+    if (weight[0] <= 0.0f && weight[1] <= 0.0f) continue;
+    // The pelvis drop that puts every held ankle within its leg's reach (the proportions or the
+    // hips' height may leave a planted foot short of the ground), weighted like the holds.
+    ANIMA_CHECK(skeleton::local_to_model(tsk, std::span<const Transform>(local, tn), t_model));
+    float drop = 0.0f;
+    for (int side = 0; side < 2; ++side) {
+      const float w = weight[static_cast<std::size_t>(side)];
+      if (w <= 0.0f) continue;
+      const vec3 hip = vec3(t_model[static_cast<std::size_t>(tm[side == 0 ? Bone::kUpperLegL : Bone::kUpperLegR])][3]) * tu;
+      const vec3 hold = holds[static_cast<std::size_t>(side)];
+      const float reach = 0.98f * leg_len[side];
+      const float across = std::hypot(hip.x - hold.x, hip.z - hold.z);
+      if (across >= reach) continue;  // out of reach sideways: dropping does not help
+      drop = std::max(drop, w * std::max(0.0f, (hip.y - hold.y) - std::sqrt(reach * reach - across * across)));
+    }
+    max_drop = std::max(max_drop, drop);
+    if (drop > 0.0f) {
+      Transform& h = local[static_cast<std::size_t>(t_hips)];
+      const int parent = tsk.parent(static_cast<std::size_t>(t_hips));
+      const mat4 pm = parent < 0 ? mat4(1.0f) : t_model[static_cast<std::size_t>(parent)];
+      const vec3 world = vec3(pm * vec4(h.translation, 1.0f)) - vec3(0.0f, drop / tu, 0.0f);
+      h.translation = vec3(glm::inverse(pm) * vec4(world, 1.0f));
+      touched = false;  // the model below the hips changed
+    } else {
+      touched = true;
+    }
+    for (int side = 0; side < 2; ++side) {
+      const float w = weight[static_cast<std::size_t>(side)];
+      const vec3 hold = holds[static_cast<std::size_t>(side)];
       if (w <= 0.0f) continue;
       if (!touched) {
         ANIMA_CHECK(skeleton::local_to_model(tsk, std::span<const Transform>(local, tn), t_model));
@@ -311,18 +349,23 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
     r.scale = scale;
     r.frames = frames;
     r.contacts = static_cast<int>(contacts.size());
+    r.max_pelvis_drop_m = max_drop;
     // Measured on the clip made: sampled at the contact frames' times, the ankles' drift.
     std::vector<Transform> l(tn);
     std::vector<mat4> m(tn);
     const vec3 left_axis = glm::cross(kUp, t_forward_rest);
+    // At every key and half-way between keys (what a player sees between them, interpolated).
     for (const Contact& k : contacts) {
       vec3 start(0.0f);
-      for (int f = k.first; f <= k.last; ++f) {
-        ANIMA_CHECK(clip::sample(c, tsk, times[static_cast<std::size_t>(f)], l));
+      for (int h = 2 * k.first; h <= 2 * k.last; ++h) {
+        const std::size_t f = static_cast<std::size_t>(h / 2);
+        const float at = h % 2 == 0 ? times[f] : 0.5f * (times[f] + times[std::min(f + 1, times.size() - 1)]);
+        ANIMA_CHECK(clip::sample(c, tsk, at, l));
         ANIMA_CHECK(skeleton::local_to_model(tsk, l, m));
         const vec3 a = vec3(m[static_cast<std::size_t>(tm[k.side == 0 ? Bone::kFootL : Bone::kFootR])][3]) * tu;
-        if (f == k.first) start = a;
+        if (h == 2 * k.first) start = a;
         r.max_contact_drift_m = std::max(r.max_contact_drift_m, std::hypot(a.x - start.x, a.z - start.z));
+        r.max_contact_float_m = std::max(r.max_contact_float_m, a.y - (t_ground + planted[k.side]));
       }
     }
     for (int f = 0; f < frames; ++f) {

@@ -92,11 +92,17 @@ TEST(Retarget, Cmu0101OnTheProceduralHumanoidKeepsItsFeetPlanted) {
   RetargetReport r;
   auto clip = retarget_clip(cmu.clips[0], cmu.skeleton, target, o, {}, {}, &r);
   ASSERT_TRUE(clip) << clip.error().message();
-  std::printf("[ cmu      ] scale %.3f, %d frames, %d contacts, drift %.2f cm, knees past their hinge %.1f deg, finite %d\n", r.scale,
-              r.frames, r.contacts, 100.0f * r.max_contact_drift_m, r.max_knee_violation_deg, r.finite ? 1 : 0);
+  std::printf("[ cmu      ] scale %.3f, %d frames, %d contacts, drift %.2f cm, up to %.2f cm above the ground, hips lowered up to %.1f cm, "
+              "knees past their hinge %.1f deg, finite %d\n",
+              r.scale, r.frames, r.contacts, 100.0f * r.max_contact_drift_m, 100.0f * r.max_contact_float_m, 100.0f * r.max_pelvis_drop_m,
+              r.max_knee_violation_deg, r.finite ? 1 : 0);
   EXPECT_TRUE(r.finite);
   EXPECT_GT(r.contacts, 10);
-  EXPECT_LT(r.max_contact_drift_m, 0.02f);  // the 2 cm per contact (measured 1.80)
+  // The 2 cm per contact: measured 0.02 cm (at keys and half-way between them), the held
+  // ankles on the ground (0.00 cm above), the hips lowered up to 11.2 cm where a foot had to reach.
+  EXPECT_LT(r.max_contact_drift_m, 0.002f);
+  EXPECT_LT(r.max_contact_float_m, 0.001f);
+  EXPECT_LT(r.max_pelvis_drop_m, 0.15f);
   EXPECT_LT(r.max_knee_violation_deg, 1.0f);  // knees bend forward only (measured 0.1)
   EXPECT_NEAR(r.scale, 1.0f, 0.05f);
   EXPECT_NEAR(clip->duration_s, cmu.clips[0].duration_s, 1e-4f);
@@ -116,22 +122,26 @@ TEST(Retarget, OtherSourcesAndTargets) {
   RetargetReport r;
   auto on_cesium = retarget_clip(cmu.clips[0], cmu.skeleton, cesium.skeleton, o, {}, {}, &r);
   ASSERT_TRUE(on_cesium) << on_cesium.error().message();
-  std::printf("[ cesium   ] scale %.3f, %d contacts, drift %.2f cm, knees past the hinge %.1f deg\n", r.scale, r.contacts,
-              100.0f * r.max_contact_drift_m, r.max_knee_violation_deg);
+  std::printf("[ cesium   ] scale %.3f, %d contacts, drift %.2f cm, up to %.2f cm above the ground, hips lowered up to %.1f cm, "
+              "knees past the hinge %.1f deg\n",
+              r.scale, r.contacts, 100.0f * r.max_contact_drift_m, 100.0f * r.max_contact_float_m, 100.0f * r.max_pelvis_drop_m,
+              r.max_knee_violation_deg);
   EXPECT_TRUE(r.finite);
   EXPECT_NEAR(r.scale, 0.65f, 0.05f);
   EXPECT_GT(r.contacts, 10);
-  EXPECT_LT(r.max_contact_drift_m, 0.012f);  // measured 0.73 cm
-  // The pab walk on the procedural humanoid: measured 4.43 cm, above the 2 cm the CMU capture
-  // meets (guarded; the walk's heel-to-toe roll is held at the ankle only).
+  EXPECT_LT(r.max_contact_drift_m, 0.002f);  // measured 0.02 cm
+  EXPECT_LT(r.max_contact_float_m, 0.001f);
+  // The pab walk on the procedural humanoid: measured 0.01 cm, the hips lowered up to 14.4 cm.
   o.source_unit_m = walk.unit_m;
   o.target_unit_m = 1.0f;
   auto on_humanoid = retarget_clip(walk.clips[0], walk.skeleton, procedural::make_humanoid_skeleton(), o, {}, {}, &r);
   ASSERT_TRUE(on_humanoid) << on_humanoid.error().message();
-  std::printf("[ pab walk ] scale %.3f, %d contacts, drift %.2f cm\n", r.scale, r.contacts, 100.0f * r.max_contact_drift_m);
+  std::printf("[ pab walk ] scale %.3f, %d contacts, drift %.2f cm, up to %.2f cm above the ground, hips lowered up to %.1f cm\n",
+              r.scale, r.contacts, 100.0f * r.max_contact_drift_m, 100.0f * r.max_contact_float_m, 100.0f * r.max_pelvis_drop_m);
   EXPECT_TRUE(r.finite);
   EXPECT_GE(r.contacts, 2);
-  EXPECT_LT(r.max_contact_drift_m, 0.05f);
+  EXPECT_LT(r.max_contact_drift_m, 0.002f);
+  EXPECT_LT(r.max_contact_float_m, 0.001f);
 }
 
 }  // namespace

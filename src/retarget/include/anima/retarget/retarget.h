@@ -15,8 +15,9 @@
 //     a separate joint under the hips (the procedural humanoid's "root") gets the horizontal motion
 //     and the facing's yaw on it, the hips the rest.
 //  4. Feet: contacts found in the source (a foot low and slow), and during each the target's ankle
-//     held by two-bone IK where it landed, on the ground (blended in and out), so planted feet
-//     stay planted whatever the proportions.
+//     held by two-bone IK where it landed, on the ground at its planted height (blended in and
+//     out), the hips lowered where a held foot could not reach: planted feet stay planted
+//     whatever the proportions.
 
 #include <array>
 #include <cstdint>
@@ -71,6 +72,8 @@ struct RetargetReport {
   int frames = 0;
   int contacts = 0;          // foot contacts found in the source and held on the target
   float max_contact_drift_m = 0.0f;  // measured on the clip made: the worst planted ankle's drift
+  float max_contact_float_m = 0.0f;  // ... and how far above its planted height a held ankle is at most
+  float max_pelvis_drop_m = 0.0f;    // the most the hips were lowered so a held foot could reach
   float max_knee_violation_deg = 0.0f;  // knees outside a 0..160 degree forward hinge
   bool finite = true;        // no NaN or infinity in the clip made
 };
