@@ -58,14 +58,15 @@ void add_film_options(CLI::App* verb, FilmOptions& opt) {
 }
 
 // Copies the options into a demo's settings (demos::LocomotionDemoSettings, IkDemoSettings: the same
-// fields); a usage error for a bad --size, or when a video is asked for and ffmpeg is missing.
+// fields; seconds where the demo has them); a usage error for a bad --size, or when a video is
+// asked for and ffmpeg is missing.
 template <class Settings>
 Status apply_film_options(const FilmOptions& opt, Settings& settings) {
   auto size = parse_size(opt.size);
   if (!size) return size.error();
   settings.width = size->first;
   settings.height = size->second;
-  settings.seconds = opt.seconds;
+  if constexpr (requires { settings.seconds; }) settings.seconds = opt.seconds;  // a course decides its own
   settings.fps = opt.fps;
   settings.out_dir = opt.out;
   settings.video = !opt.no_video;
@@ -77,6 +78,20 @@ Status apply_film_options(const FilmOptions& opt, Settings& settings) {
 
 // Rounded to what the numbers mean (e.g. 1e5 per metre: 0.01 mm), not float noise.
 double round_to(double v, double per_unit) { return std::round(v * per_unit) / per_unit + 0.0; }
+
+// The demo's outputs: with --json its measurements `j` and the paths as one JSON line, else the
+// paths one per line.
+template <class Outputs>
+void print_outputs(bool json, nlohmann::ordered_json j, const Outputs& outputs) {
+  if (json) {
+    j["video"] = outputs.video.string();
+    j["sheet"] = outputs.sheet.string();
+    std::cout << j.dump() << "\n";
+  } else {
+    if (!outputs.video.empty()) std::printf("%s\n", outputs.video.c_str());
+    std::printf("%s\n", outputs.sheet.c_str());
+  }
+}
 
 // Runs a measured demo on the procedural character: the film options into its settings, the
 // render, a summary line on stderr, then the outputs' paths, or with --json the demo's
@@ -90,15 +105,7 @@ int run_measured_demo(const FilmOptions& film, bool json, Settings settings, Ren
   auto outputs = render(*asset, settings);
   if (!outputs) return report_error(outputs.error());
   summary(outputs->stats, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  if (json) {
-    nlohmann::ordered_json j = to_json(outputs->stats);
-    j["video"] = outputs->video.string();
-    j["sheet"] = outputs->sheet.string();
-    std::cout << j.dump() << "\n";
-  } else {
-    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
-    std::printf("%s\n", outputs->sheet.c_str());
-  }
+  print_outputs(json, to_json(outputs->stats), *outputs);
   return 0;
 }
 
@@ -174,16 +181,7 @@ constexpr const char* kFootPoints[4] = {"left ankle", "left toe", "right ankle",
 
 int run_demo_character(const CharacterOptions& opt) {
   demos::CharacterDemoSettings settings;
-  auto size = parse_size(opt.film.size);
-  if (!size) return report_error(size.error());
-  settings.width = size->first;
-  settings.height = size->second;
-  settings.fps = opt.film.fps;
-  settings.out_dir = opt.film.out;
-  settings.video = !opt.film.no_video;
-  if (settings.video)
-    if (auto ffmpeg = render::find_ffmpeg(); !ffmpeg)
-      return report_error(make_error(ffmpeg.error().what + " (or pass --no-video)", ffmpeg.error().where));
+  if (auto applied = apply_film_options(opt.film, settings); !applied) return report_error(applied.error());
   if (!opt.input.empty()) {
     auto course = character::read_course_file(opt.input);
     if (!course) return report_error(course.error());
@@ -203,8 +201,7 @@ int run_demo_character(const CharacterOptions& opt) {
                "capsule to %.2f cm, %.2f m from the wall at the closest\n",
                s.course_s, m.frames, s.film_frames, s.distance_m, seconds, m.time_to_90pct_run_s, m.stop_time_s, m.response_latency_ms,
                m.max_turn_rate_dps, m.foot_slide_max_cm, m.foot_slide_steady_max_cm, m.capsule_pose_gap_cm, s.wall_gap_m);
-  if (opt.json) {
-    nlohmann::ordered_json j{{"foot_slide_max_cm", round_to(m.foot_slide_max_cm, 1e2)},
+  print_outputs(opt.json, nlohmann::ordered_json{{"foot_slide_max_cm", round_to(m.foot_slide_max_cm, 1e2)},
                              {"foot_slide_steady_max_cm", round_to(m.foot_slide_steady_max_cm, 1e2)},
                              {"foot_slide_worst_t_s", round_to(m.foot_slide_worst_t_s, 1e3)},
                              {"foot_slide_worst_point", kFootPoints[m.foot_slide_worst_point & 3]},
@@ -220,14 +217,8 @@ int run_demo_character(const CharacterOptions& opt) {
                              {"distance_m", round_to(s.distance_m, 1e3)},
                              {"highest_ground_m", round_to(s.highest_ground_m, 1e4)},
                              {"jump_height_m", round_to(s.jump_height_m, 1e4)},
-                             {"wall_gap_m", round_to(s.wall_gap_m, 1e4)},
-                             {"video", outputs->video.string()},
-                             {"sheet", outputs->sheet.string()}};
-    std::cout << j.dump() << "\n";
-  } else {
-    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
-    std::printf("%s\n", outputs->sheet.c_str());
-  }
+                             {"wall_gap_m", round_to(s.wall_gap_m, 1e4)}},
+                *outputs);
   return 0;
 }
 
@@ -283,8 +274,7 @@ int run_demo_face(const FaceOptions& opt) {
                s.frames, seconds, spoken->audio.duration_s(), settings.speech.cues.size(), lipsync::method_name(synced->method), s.blinks,
                s.saccades, s.emotion_changes, s.closed_lip_gap_max_m * 1000.0f, s.closed_cues, s.open_lip_gap_min_m * 1000.0f,
                s.open_cues, s.shut_lid_gap_max_m * 1000.0f, s.shut_frames, s.open_lid_gap_max_m * 1000.0f);
-  if (opt.json) {
-    nlohmann::ordered_json j{{"frames", s.frames},
+  print_outputs(opt.json, nlohmann::ordered_json{{"frames", s.frames},
                              {"speech_s", round_to(spoken->audio.duration_s(), 1e3)},
                              {"method", lipsync::method_name(synced->method)},
                              {"cues", settings.speech.cues.size()},
@@ -302,14 +292,8 @@ int run_demo_face(const FaceOptions& opt) {
                              {"max_smile", round_to(s.max_smile, 1e3)},
                              {"max_wrinkles", {{"forehead", round_to(s.max_wrinkles[0], 1e3)}, {"brows", round_to(s.max_wrinkles[1], 1e3)},
                                                {"smile_l", round_to(s.max_wrinkles[2], 1e3)}, {"smile_r", round_to(s.max_wrinkles[3], 1e3)}}},
-                             {"sound", sound.string()},
-                             {"video", outputs->video.string()},
-                             {"sheet", outputs->sheet.string()}};
-    std::cout << j.dump() << "\n";
-  } else {
-    if (!outputs->video.empty()) std::printf("%s\n", outputs->video.c_str());
-    std::printf("%s\n", outputs->sheet.c_str());
-  }
+                             {"sound", sound.string()}},
+                *outputs);
   return 0;
 }
 
