@@ -13,6 +13,7 @@
 #include "anima/offline/bind_clip.h"
 #include "anima/offline/pack_clip.h"
 #include "anima/offline/units.h"
+#include "anima/skeleton/skeleton.h"
 #if ANIMA_HAVE_MESH_LOD
 #include "anima/mesh_lod/mesh_lod.h"
 #endif
@@ -65,6 +66,28 @@ Result<std::unique_ptr<CharacterAsset>> CharacterAsset::load(const CharacterDesc
   c->source_unit_m_ = d.unit_m > 0.0f ? d.unit_m : c->mesh_.unit_m;
   c->mesh_.unit_m = c->source_unit_m_;
   ANIMA_CHECK(offline::to_metres(c->mesh_));
+  // Facing +z, as the Character expects: a rig whose feet (ankle to toe, rest pose) point
+  // elsewhere is turned about y, its animation files with it.
+  quat turn(1.0f, 0.0f, 0.0f, 0.0f);
+  if (!d.legs[0][0].empty()) {
+    const Skeleton& rest_sk = c->mesh_.skeleton;
+    std::vector<mat4> rest(rest_sk.joint_count());
+    ANIMA_CHECK(skeleton::local_to_model(rest_sk, rest_sk.rest_pose(), rest));
+    vec3 forward(0.0f);
+    for (const auto& leg : d.legs) {
+      const int ankle = rest_sk.find(leg[2]), toe = rest_sk.find(leg[3]);
+      if (ankle >= 0 && toe >= 0) forward += vec3(rest[static_cast<std::size_t>(toe)][3]) - vec3(rest[static_cast<std::size_t>(ankle)][3]);
+    }
+    forward.y = 0.0f;
+    if (glm::length(forward) > 1e-4f) {
+      const float yaw = std::atan2(forward.x, forward.z);  // 0 = +z
+      if (std::abs(yaw) > 0.0175f) {
+        turn = glm::angleAxis(-yaw, vec3(0.0f, 1.0f, 0.0f));
+        ANIMA_CHECK(offline::rotate_asset(c->mesh_, turn));
+        c->turned_deg_ = -yaw * 57.2957795f;
+      }
+    }
+  }
   const Skeleton& sk = c->mesh_.skeleton;
   auto joint = [&](const std::string& name, const std::string& where) -> Result<int> {
     const int j = sk.find(name);
@@ -93,6 +116,7 @@ Result<std::unique_ptr<CharacterAsset>> CharacterAsset::load(const CharacterDesc
     if (!anim) return anim.error().in_file(f.file.string());
     for (const std::string& s : r.repairs) c->repairs_.push_back(f.file.string() + ": repaired: " + s);
     ANIMA_CHECK(offline::to_metres(*anim));
+    if (c->turned_deg_ != 0.0f) ANIMA_CHECK(offline::rotate_asset(*anim, turn));
     std::vector<std::pair<const Clip*, std::string>> picks;  // clip, name here, field
     std::vector<std::string> fields;
     if (f.clips.empty()) {

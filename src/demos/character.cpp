@@ -162,12 +162,24 @@ Result<CharacterDemoOutputs> render_character_demo(const Asset& asset, const Cha
   ANIMA_CHECK(check_demo_settings(settings.width, settings.height, std::max(course.duration_s(), 0.5f), settings.fps,
                                   settings.sheet_frames));
   ANIMA_CHECK(asset.validate());
-  ANIMA_TRY(const std::unique_ptr<character::ProceduralCharacter> type, character::ProceduralCharacter::create());
-  const Skeleton& skeleton = type->skeleton();
+  // The character type: the procedural one, or the one given.
+  std::unique_ptr<character::ProceduralCharacter> procedural_type;
+  const character::CharacterSetup* type_setup = settings.character;
+  std::array<int, 4> feet = settings.feet;
+  if (!type_setup) {
+    ANIMA_TRY(procedural_type, character::ProceduralCharacter::create());
+    type_setup = &procedural_type->setup();
+    feet = procedural_type->foot_points();
+  }
+  if (!type_setup->graph) return make_error("the character has no graph");
+  const Skeleton& skeleton = type_setup->graph->skeleton();
   if (asset.skeleton.joint_count() != skeleton.joint_count())
-    return make_error("the demo character's mesh is not the procedural humanoid's (" + std::to_string(asset.skeleton.joint_count()) +
+    return make_error("the demo character's mesh is not its skeleton's (" + std::to_string(asset.skeleton.joint_count()) +
                           " joints, not " + std::to_string(skeleton.joint_count()) + ")",
                       {}, asset.source);
+  for (int f : feet)
+    if (f < 0 || f >= static_cast<int>(skeleton.joint_count()))
+      return make_error("the character needs its legs named (ankle and toe of each foot) for the demo's foot metrics");
 
   std::error_code ec;
   std::filesystem::create_directories(settings.out_dir, ec);
@@ -191,14 +203,14 @@ Result<CharacterDemoOutputs> render_character_demo(const Asset& asset, const Cha
   ANIMA_TRY(const ik::TriangleGround ground, ik::TriangleGround::create(ground_positions, ground_indices, 0.5f));
 
   // The character: the procedural type's setup on this ground, capsules in the level.
-  character::CharacterSetup setup = type->setup();
+  character::CharacterSetup setup = *type_setup;
   setup.ground = &ground;
   character::CourseSetup run;
   run.character = &setup;
   run.ground = &ground;
   run.make_mover = [&boxes] { return make_level_mover(boxes); };
   run.fps = static_cast<float>(kSimHz);
-  for (int i = 0; i < 4; ++i) run.feet[i] = type->foot_points()[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 4; ++i) run.feet[i] = feet[static_cast<std::size_t>(i)];
   const physics_bullet::CapsuleSettings capsule;
 
   // Pass 1: the course at 60 Hz; every (60 / fps)-th frame kept for the film.

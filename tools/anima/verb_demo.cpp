@@ -21,6 +21,7 @@
 #include "anima/procedural/head.h"
 #include "anima/procedural/humanoid.h"
 #include "anima/character/character_json.h"
+#include "anima/character_assets/character_asset.h"
 #include "anima/demos/character.h"
 #include "anima/demos/locomotion.h"
 #include "anima/demos/face.h"
@@ -173,7 +174,7 @@ int run_demo_ragdoll(const RagdollOptions& opt) {
 
 struct CharacterOptions {
   FilmOptions film{"out", "960x540", 0.0f, 30, false};  // the course decides how long
-  std::string input;
+  std::string input, character;
   bool json = false;
 };
 
@@ -188,7 +189,19 @@ int run_demo_character(const CharacterOptions& opt) {
     settings.course = std::move(*course);
   }
   const auto start = std::chrono::steady_clock::now();
-  auto asset = procedural::make_humanoid();
+  std::unique_ptr<character::CharacterAsset> type;
+  Result<Asset> asset = make_error("no asset");
+  if (!opt.character.empty()) {
+    auto loaded = character::CharacterAsset::load_file(opt.character);
+    if (!loaded) return report_error(loaded.error());
+    type = std::move(*loaded);
+    for (const std::string& r : type->repairs()) std::fprintf(stderr, "anima: %s\n", r.c_str());
+    settings.character = &type->setup();
+    settings.feet = type->foot_points();
+    asset = type->mesh();
+  } else {
+    asset = procedural::make_humanoid();
+  }
   if (!asset) return report_error(asset.error());
   auto outputs = demos::render_character_demo(*asset, settings);
   if (!outputs) return report_error(outputs.error());
@@ -366,8 +379,10 @@ void add_demo_verb(CLI::App& app) {
       "Examples:\n"
       "  anima demo character\n"
       "  anima demo character --input COURSE.json --out /tmp/character\n"
+      "  anima demo character --character pab.character.json   (a described character: its mesh, clips, graph)\n"
       "  anima demo character --size 320x180 --no-video --json");
   ch->add_option("--input", ch_opt->input, "A stick course (COURSE.json); default: the built-in course (16.5 s)");
+  ch->add_option("--character", ch_opt->character, "A character description (anima character check) instead of the procedural one");
   ch->add_option("--out", ch_opt->film.out, "Output folder (default out/; created when missing)");
   ch->add_option("--size", ch_opt->film.size, "Frame size WxH (default 960x540)");
   ch->add_option("--fps", ch_opt->film.fps, "Film frames per second, dividing 60 (default 30)");

@@ -151,7 +151,9 @@ TEST(CharacterAsset, NamesTheFilesDoNotHaveAreReportedByField) {
     ASSERT_FALSE(type) << where;
     EXPECT_EQ(type.error().where, where) << type.error().message();
     EXPECT_NE(type.error().what.find(what), std::string::npos) << type.error().message();
-    if (!file.empty()) EXPECT_NE(type.error().file.find(file), std::string::npos) << type.error().message();
+    if (!file.empty()) {
+      EXPECT_NE(type.error().file.find(file), std::string::npos) << type.error().message();
+    }
   };
   CharacterDescription d = base;
   d.legs[0][2] = "ankle_l";
@@ -224,7 +226,9 @@ TEST(CharacterAsset, ThePabMocapRigLoadsInMetresAndRuns) {
   EXPECT_GT(c.setup().locomotion.gait.run_mps, 2.0f);
   EXPECT_LT(c.setup().locomotion.gait.run_mps, 4.5f);
   for (const LoadedClipInfo& i : c.clip_info())
-    if (i.name == "walk" || i.name == "jog") EXPECT_GE(i.sync_markers, 2u) << i.name;
+    if (i.name == "walk" || i.name == "jog") {
+      EXPECT_GE(i.sync_markers, 2u) << i.name;
+    }
   CourseSetup run;
   run.character = &c.setup();
   for (int i = 0; i < 4; ++i) run.feet[i] = c.foot_points()[static_cast<std::size_t>(i)];

@@ -66,7 +66,9 @@ TEST(CharacterDemo, TheDefaultCourseThroughTheLevel) {
   }
   std::printf("[ demo     ] brick-red pixels %zu of %zu (%dx%d)\n", brick, pixels, sheet->width, sheet->height);
   EXPECT_GT(brick, pixels / 200) << "no brick-red pixels: the wall is not in the film";
-  if (s.video) EXPECT_GT(std::filesystem::file_size(out->video), 1000u);
+  if (s.video) {
+    EXPECT_GT(std::filesystem::file_size(out->video), 1000u);
+  }
   std::filesystem::remove_all(dir);
 }
 

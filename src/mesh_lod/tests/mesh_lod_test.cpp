@@ -36,7 +36,9 @@ void check_lods(const Asset& a, const char* label) {
                 lod->mesh.vertex_count(), 1000.0f * deviation, 1000.0f * lod->error, size);
     // The share asked for down to a quarter; below, the locked seams may stop it first
     // (CesiumMan's UV seams: 0.20 for 0.1 asked), but it still goes further than the level before.
-    if (ratio >= 0.25f) EXPECT_LE(lod->triangle_ratio, ratio * 1.05f + 0.01f);
+    if (ratio >= 0.25f) {
+      EXPECT_LE(lod->triangle_ratio, ratio * 1.05f + 0.01f);
+    }
     EXPECT_LT(lod->mesh.triangle_count(), previous_triangles);
     previous_triangles = lod->mesh.triangle_count();
     EXPECT_LT(deviation, 0.02f * size * 1.5f);  // the bound (meshoptimizer's estimate is not exact: measured)
@@ -51,7 +53,9 @@ void check_lods(const Asset& a, const char* label) {
       ASSERT_NE(it, where.end());
       for (std::uint32_t k = 0; k < m.influences_per_vertex; ++k) {
         const std::size_t a_i = it->second * full.influences_per_vertex + k, b_i = v * m.influences_per_vertex + k;
-        if (full.weights[a_i] > 0.0f) EXPECT_EQ(full.joints[a_i], m.joints[b_i]);
+        if (full.weights[a_i] > 0.0f) {
+          EXPECT_EQ(full.joints[a_i], m.joints[b_i]);
+        }
         EXPECT_EQ(full.weights[a_i], m.weights[b_i]);
       }
     }

@@ -17,7 +17,9 @@ namespace {
 std::vector<vec3> skinned(const Asset& a, const Clip* clip, float t) {
   const Skeleton& sk = a.skeleton;
   std::vector<Transform> local(sk.rest_pose().begin(), sk.rest_pose().end());
-  if (clip) EXPECT_TRUE(clip::sample(*clip, sk, t, local));
+  if (clip) {
+    EXPECT_TRUE(clip::sample(*clip, sk, t, local));
+  }
   std::vector<mat4> model(sk.joint_count());
   EXPECT_TRUE(skeleton::local_to_model(sk, local, model));
   const SkinnedMesh& m = a.meshes[0];
@@ -60,6 +62,23 @@ TEST(Units, ScalingKeepsSkinningExactAndRoundTrips) {
     EXPECT_NEAR(glm::length(back.skeleton.rest_pose()[j].translation - metres.skeleton.rest_pose()[j].translation), 0.0f, 1e-6f);
   EXPECT_FALSE(scale_units(back, 0.0f));
   EXPECT_FALSE(scale_units(back, std::nanf("")));
+}
+
+TEST(Units, TurningAnAssetTurnsItsSkinnedSurface) {
+  const Asset a = procedural::make_humanoid().value();
+  Asset turned = a;
+  const quat r = glm::angleAxis(1.5707963f, vec3(0.0f, 1.0f, 0.0f));  // +z -> +x
+  ASSERT_TRUE(rotate_asset(turned, r));
+  ASSERT_TRUE(turned.validate());
+  for (const Clip* c : {static_cast<const Clip*>(nullptr), &a.clips[0]}) {
+    const float t = 0.37f * a.clips[0].duration_s;
+    const std::vector<vec3> before = skinned(a, c, t);
+    const std::vector<vec3> after = skinned(turned, c ? &turned.clips[0] : nullptr, t);
+    float worst = 0.0f;
+    for (std::size_t v = 0; v < before.size(); ++v) worst = std::max(worst, glm::length(after[v] - r * before[v]));
+    EXPECT_LT(worst, 1e-4f) << (c ? "walk" : "rest");
+  }
+  EXPECT_FALSE(rotate_asset(turned, quat(std::nanf(""), 0.0f, 0.0f, 0.0f)));
 }
 
 }  // namespace

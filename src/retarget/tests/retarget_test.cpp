@@ -69,8 +69,12 @@ TEST(Retarget, EveryRigTheProjectHasMapsItsLimbs) {
     for (Bone b : {Bone::kHips, Bone::kHead, Bone::kUpperArmL, Bone::kLowerArmL, Bone::kHandL, Bone::kUpperArmR, Bone::kLowerArmR,
                    Bone::kHandR, Bone::kUpperLegL, Bone::kLowerLegL, Bone::kFootL, Bone::kUpperLegR, Bone::kLowerLegR, Bone::kFootR})
       EXPECT_GE((*m)[b], 0) << rig.file << ": " << to_string(b);
-    if (*rig.foot_l) EXPECT_EQ(a.skeleton.name(static_cast<std::size_t>((*m)[Bone::kFootL])), rig.foot_l);
-    if (*rig.hand_r) EXPECT_EQ(a.skeleton.name(static_cast<std::size_t>((*m)[Bone::kHandR])), rig.hand_r);
+    if (*rig.foot_l) {
+      EXPECT_EQ(a.skeleton.name(static_cast<std::size_t>((*m)[Bone::kFootL])), rig.foot_l);
+    }
+    if (*rig.hand_r) {
+      EXPECT_EQ(a.skeleton.name(static_cast<std::size_t>((*m)[Bone::kHandR])), rig.hand_r);
+    }
     // Left is left: the left foot further along the rig's left than the right foot.
     const auto p = [&](Bone b) {
       std::vector<mat4> model(a.skeleton.joint_count());

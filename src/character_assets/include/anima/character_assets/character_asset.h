@@ -1,6 +1,6 @@
 #pragma once
 // A character type loaded from its description file (character_json.h): the mesh file's
-// skeleton and skinned meshes, converted to metres; the animation files' clips bound to that
+// skeleton and skinned meshes, converted to metres and turned to face +z (from its feet); the animation files' clips bound to that
 // skeleton by joint name and packed; the clip set (foot-down sync markers found where the legs
 // are named); the graph file compiled against it; a CharacterSetup with the walk and run speeds
 // measured from their clips, the legs, the settings. Immutable once loaded and shared by every
@@ -51,6 +51,8 @@ class CharacterAsset {
   const Asset& mesh() const { return mesh_; }
   const Skeleton& skeleton() const { return mesh_.skeleton; }
   float source_unit_m() const { return source_unit_m_; }  // the mesh file's unit before conversion
+  // How far the rig was turned about y to face +z (from its feet; 0: it already did), degrees.
+  float turned_deg() const { return turned_deg_; }
   const graph::ClipSet& clips() const { return *clips_; }
   const std::vector<LoadedClipInfo>& clip_info() const { return clip_info_; }
   const graph::Graph& graph() const { return *graph_; }
@@ -73,6 +75,7 @@ class CharacterAsset {
   CharacterDescription description_;
   Asset mesh_;
   float source_unit_m_ = 1.0f;
+  float turned_deg_ = 0.0f;
   std::vector<std::unique_ptr<PackedClip>> packed_;
   std::vector<std::vector<ClipEvent>> events_;
   std::unique_ptr<graph::ClipSet> clips_;

@@ -8,6 +8,7 @@
 // drawn over the picture. Writes DIR/demo_character.mp4 and DIR/demo_character.png (a contact
 // sheet) and reports what the course measured (character::CourseMetrics) on the final poses.
 
+#include <array>
 #include <filesystem>
 #include <optional>
 
@@ -26,6 +27,11 @@ struct CharacterDemoSettings {
   bool video = true;
   bool progress = true;
   std::optional<character::Course> course;  // empty: character::default_course()
+  // Another character type (a description's, character_assets): its setup (borrowed; it needs
+  // legs) and its ankle and toe joints; `asset` is then its mesh, in metres. Null: the
+  // procedural character.
+  const character::CharacterSetup* character = nullptr;
+  std::array<int, 4> feet{-1, -1, -1, -1};
 };
 
 struct CharacterDemoStats {
@@ -45,7 +51,7 @@ struct CharacterDemoOutputs {
 };
 
 // `asset` is procedural::make_humanoid()'s character (its mesh is drawn; its joints are the
-// procedural character's).
+// procedural character's), or the mesh of settings.character's type.
 Result<CharacterDemoOutputs> render_character_demo(const Asset& asset, const CharacterDemoSettings& settings);
 
 }  // namespace anima::demos

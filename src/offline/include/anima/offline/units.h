@@ -14,4 +14,10 @@ namespace anima::offline {
 Status scale_units(Asset& asset, float factor);
 inline Status to_metres(Asset& asset) { return scale_units(asset, asset.unit_m); }
 
+// Turns the whole asset by `rotation` about the origin: the root joints' rest transforms and clip
+// keys, mesh positions, normals, tangents and morph deltas, and the inverse binds (so skinning
+// gives the turned surface). E.g. a rig that faces +x turned to face +z, the way the Character
+// expects it.
+Status rotate_asset(Asset& asset, const quat& rotation);
+
 }  // namespace anima::offline
