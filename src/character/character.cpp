@@ -197,7 +197,10 @@ Status Character::update(float dt, const LocomotionInput& input, graph::Evaluati
     // it all the same).
     g.tx[l] = 0.0f;
     g.tz[l] = 0.0f;
-    const quat q = mixer::remove_yaw(quat(g.qw[l], g.qx[l], g.qy[l], g.qz[l]));
+    // The yaw away from the root's rest rotation (a root whose own axes are not upright keeps
+    // its tilt; only the heading the mover carries is taken out).
+    const quat rest = setup_->graph->skeleton().rest_pose()[r].rotation;
+    const quat q = mixer::remove_yaw(quat(g.qw[l], g.qx[l], g.qy[l], g.qz[l]) * glm::conjugate(rest)) * rest;
     g.qx[l] = q.x, g.qy[l] = q.y, g.qz[l] = q.z, g.qw[l] = q.w;
   }
   const Skeleton& sk = setup_->graph->skeleton();

@@ -405,9 +405,15 @@ const mixer::RootMotion& GraphInstance::root_motion() {
       };
       if (!rc.start_valid) rc.start = root_at(mv.t0), rc.start_valid = true;
       if (!(rc.end_valid && rc.end_time == mv.t1)) rc.end = root_at(mv.t1), rc.end_time = mv.t1, rc.end_valid = true;
-      const Transform& a = rc.start;
-      const Transform& b = rc.end;
-      const mixer::RootMotion d = mixer::root_motion_between(a, b, mv.t0, mv.t1, c.duration_s, mode, c.root_begin, c.root_end);
+      // Headings relative to the root's rest rotation: a root whose own axes are not upright (a
+      // Biped pelvis) still turns and moves about +y as the body does.
+      const quat rest_inv = glm::conjugate(g.skeleton().rest_pose()[static_cast<std::size_t>(clips.root_joint())].rotation);
+      auto rel = [&](Transform x) {
+        x.rotation = x.rotation * rest_inv;
+        return x;
+      };
+      const mixer::RootMotion d = mixer::root_motion_between(rel(rc.start), rel(rc.end), mv.t0, mv.t1, c.duration_s, mode,
+                                                             rel(c.root_begin), rel(c.root_end));
       m.translation += mv.weight * d.translation;
       m.yaw_rad += mv.weight * d.yaw_rad;
       moved = true;

@@ -3,6 +3,7 @@
 // animation files apart from the mesh) driven by the same kind of graph; mistakes by field.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -229,6 +230,20 @@ TEST(CharacterAsset, ThePabMocapRigLoadsInMetresAndRuns) {
     if (i.name == "walk" || i.name == "jog") {
       EXPECT_GE(i.sync_markers, 2u) << i.name;
     }
+  // Forward on the stick goes forward (+z), though the rig's root (a Biped pelvis) is not
+  // upright in its rest pose: headings are taken relative to it (measured: 5.46 m along +z,
+  // 0.45 m to the side, the capture's own 4.7 degrees; before, it went off at right angles).
+  {
+    GroundMover mover(nullptr, vec3(0.0f));
+    auto scratch = graph::EvaluationScratch::for_graph(c.graph());
+    auto hero = Character::create(c.setup(), mover).value();
+    LocomotionInput in;
+    in.stick = vec2(0.0f, 1.0f);
+    for (int k = 0; k < 120; ++k) ASSERT_TRUE(hero.update(1.0f / 60.0f, in, scratch));
+    std::printf("[ pab      ] 2 s of full stick: at (%.2f, %.2f)\n", hero.position().x, hero.position().z);
+    EXPECT_GT(hero.position().z, 4.0f);
+    EXPECT_LT(std::abs(hero.position().x), 0.15f * hero.position().z);
+  }
   CourseSetup run;
   run.character = &c.setup();
   for (int i = 0; i < 4; ++i) run.feet[i] = c.foot_points()[static_cast<std::size_t>(i)];
@@ -238,14 +253,14 @@ TEST(CharacterAsset, ThePabMocapRigLoadsInMetresAndRuns) {
               m->time_to_90pct_run_s, m->stop_time_s, m->response_latency_ms, m->max_turn_rate_dps, m->foot_slide_max_cm,
               m->foot_slide_steady_max_cm);
   // The same graph on mocap meets the same timing targets (measured 0.317 s, 0.283 s, 33.3 ms);
-  // the feet slide 3.19 cm (1.58 steady), guarded.
+  // the feet slide 2.75 cm (1.58 steady), guarded.
   EXPECT_GT(m->time_to_90pct_run_s, 0.0f);
   EXPECT_LT(m->time_to_90pct_run_s, 0.35f);
   EXPECT_GT(m->stop_time_s, 0.0f);
   EXPECT_LT(m->stop_time_s, 0.6f);
   EXPECT_LE(m->response_latency_ms, 34.0f);
   EXPECT_LT(m->capsule_pose_gap_cm, 0.01f);
-  EXPECT_LT(m->foot_slide_max_cm, 3.6f);
+  EXPECT_LT(m->foot_slide_max_cm, 3.1f);
 }
 
 }  // namespace
