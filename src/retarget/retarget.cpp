@@ -138,7 +138,9 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
   std::vector<vec3> s_ankle(static_cast<std::size_t>(frames) * 2);
   std::vector<vec3> t_ankle(static_cast<std::size_t>(frames) * 2);
   std::vector<float> t_yaw(static_cast<std::size_t>(frames));
-  std::vector<mat4> t_model(tn);
+  std::vector<mat4> t_model(tn), model(tn);
+  std::vector<quat> world(tn);
+  std::vector<bool> have(tn, false);
   // The source's ankles over the clip, and its ground: the motion's, not the rest pose's (a
   // capture's rest pose may float or sink; its motion stands on y = 0 or wherever it stood).
   for (int f = 0; f < frames; ++f) {
@@ -156,8 +158,7 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
     ANIMA_CHECK(clip::sample(src, ssk, t, s_local));
     ANIMA_CHECK(skeleton::local_to_model(ssk, s_local, s_model));
     // World rotation of every mapped target bone.
-    std::vector<quat> world(tn);
-    std::vector<bool> have(tn, false);
+    std::fill(have.begin(), have.end(), false);
     for (std::size_t j = 0; j < tn; ++j) {
       if (bone_of[j] < 0) continue;
       const std::size_t b = static_cast<std::size_t>(bone_of[j]);
@@ -176,7 +177,6 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
     mat4 root_world(1.0f);
     if (separate_root) root_world = glm::translate(mat4(1.0f), vec3(hips_pos.x, t_ground, hips_pos.z)) * glm::mat4_cast(glm::angleAxis(yaw, kUp));
     // Locals, parents first.
-    std::vector<mat4> model(tn);
     Transform* local = &out[static_cast<std::size_t>(f) * tn];
     for (std::size_t j = 0; j < tn; ++j) {
       const int parent = tsk.parent(j);
@@ -243,7 +243,6 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
   float max_drop = 0.0f;
   for (int f = 0; f < frames && !contacts.empty(); ++f) {
     Transform* local = &out[static_cast<std::size_t>(f) * tn];
-    bool touched = false;
     std::array<float, 2> weight{0.0f, 0.0f};
     std::array<vec3, 2> holds{};
     for (int side = 0; side < 2; ++side)
@@ -277,18 +276,12 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
       const mat4 pm = parent < 0 ? mat4(1.0f) : t_model[static_cast<std::size_t>(parent)];
       const vec3 world = vec3(pm * vec4(h.translation, 1.0f)) - vec3(0.0f, drop / tu, 0.0f);
       h.translation = vec3(glm::inverse(pm) * vec4(world, 1.0f));
-      touched = false;  // the model below the hips changed
-    } else {
-      touched = true;
+      ANIMA_CHECK(skeleton::local_to_model(tsk, std::span<const Transform>(local, tn), t_model));
     }
     for (int side = 0; side < 2; ++side) {
       const float w = weight[static_cast<std::size_t>(side)];
       const vec3 hold = holds[static_cast<std::size_t>(side)];
       if (w <= 0.0f) continue;
-      if (!touched) {
-        ANIMA_CHECK(skeleton::local_to_model(tsk, std::span<const Transform>(local, tn), t_model));
-        touched = true;
-      }
       const Bone up = side == 0 ? Bone::kUpperLegL : Bone::kUpperLegR, knee = side == 0 ? Bone::kLowerLegL : Bone::kLowerLegR,
                  foot = side == 0 ? Bone::kFootL : Bone::kFootR;
       const quat foot_world = rotation_of(t_model[static_cast<std::size_t>(tm[foot])]);
@@ -304,6 +297,7 @@ Result<Clip> retarget_clip(const Clip& src, const Skeleton& ssk, const Skeleton&
       r.soften = 0.01f;
       r.weight = w;
       ANIMA_TRY(const ik::TwoBoneResult solved, ik::solve_two_bone(pose, r));
+      (void)solved;  // measured on the clip made, below
       const int parent = tsk.parent(static_cast<std::size_t>(tm[foot]));
       local_buf[static_cast<std::size_t>(tm[foot])].rotation =
           glm::normalize(glm::conjugate(rotation_of(t_model[static_cast<std::size_t>(parent)])) * foot_world);

@@ -384,6 +384,18 @@ TEST(Cli, CharacterCheckLoadsADescriptionOrSaysWhereItIsWrong) {
   const ToolRun text = run_anima("character check " + quote((tmp / "pab.json").string()));
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("left leg: LeftUpLeg > LeftLeg > LeftFoot > LeftFootThumb1"), std::string::npos) << text.out;
+  // The same description driven through the demo's level: forward goes up the ramp onto the
+  // 0.3 m platform (on this 4 s course measured 0.302 m, foot slide 0.69 cm).
+  write("course.json", R"({"samples": [{"t": 0, "stick": [0, 0]}, {"t": 0.5, "stick": [0, 0]}, {"t": 0.51, "stick": [0, 1]},
+                                       {"t": 3.0, "stick": [0, 1]}, {"t": 3.01, "stick": [0, 0]}, {"t": 4.0, "stick": [0, 0]}]})");
+  const ToolRun demo = run_anima("demo character --character " + quote((tmp / "pab.json").string()) + " --input " +
+                                 quote((tmp / "course.json").string()) + " --size 160x90 --fps 10 --no-video --json --out " +
+                                 quote(tmp.string()));
+  ASSERT_EQ(demo.exit_code, 0) << demo.err;
+  const auto d = nlohmann::json::parse(demo.out);
+  EXPECT_GT(d["highest_ground_m"].get<double>(), 0.25);
+  EXPECT_LT(d["time_to_90pct_run_s"].get<double>(), 0.35);
+  EXPECT_LT(d["foot_slide_max_cm"].get<double>(), 1.0);
   // A joint the mesh does not have, by its place in the description.
   write("pab_bad_leg.json", head + R"("ik": {"legs": {"left": ["LeftUpLeg", "LeftLeg", "LeftAnkle", "LeftFootThumb1"],
                                                       "right": ["RightUpLeg", "RightLeg", "RightFoot", "RightFootThumb1"]}}})");
